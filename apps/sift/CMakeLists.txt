@@ -1,0 +1,4 @@
+add_executable(sift
+  main.cpp
+)
+target_link_libraries(sift PRIVATE sift_dem sift_core CLI11::CLI11 nlohmann_json::nlohmann_json)

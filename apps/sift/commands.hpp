@@ -1,0 +1,11 @@
+#pragma once
+// Each sub-command lives in its own cmd_<name>.cpp and registers itself on the top-level app.
+// Commands are thin: parse flags, call the libraries, print (JSON on stdout with --json, logs on stderr).
+#include <CLI/CLI.hpp>
+
+namespace sift::app {
+
+
+
+
+}  // namespace sift::app

@@ -1,0 +1,301 @@
+#include "sift/core/case.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "sift/core/contact_time.hpp"
+#include "sift/core/errors.hpp"
+#include "sift/core/units.hpp"
+
+namespace sift::core {
+namespace {
+
+std::string fmt_num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+/// Reads one TOML table, remembering which keys were consumed so that anything left is a typo.
+class TableReader {
+ public:
+  TableReader(const toml::table* table, std::string name) : table_(table), name_(std::move(name)) {}
+
+  bool present(const std::string& key) const { return table_ && table_->contains(key); }
+
+  /// A number in [lo, hi] (open at the ends flagged). Missing and required: error.
+  std::optional<double> number(const std::string& key, double lo, double hi, bool required,
+                               bool lo_open = false, bool hi_open = false) {
+    used_.insert(key);
+    const std::string field = name_ + "." + key;
+    if (!present(key)) {
+      if (required) throw InputError(field, "(missing)", "a number in " + range(lo, hi, lo_open, hi_open));
+      return std::nullopt;
+    }
+    const auto& node = *table_->get(key);
+    std::optional<double> v;
+    if (auto f = node.value_exact<double>()) v = *f;
+    else if (auto i = node.value_exact<int64_t>()) v = static_cast<double>(*i);
+    if (!v) throw InputError(field, describe(node), "a number in " + range(lo, hi, lo_open, hi_open));
+    const bool bad = !std::isfinite(*v) || (lo_open ? *v <= lo : *v < lo) || (hi_open ? *v >= hi : *v > hi);
+    if (bad) throw InputError(field, fmt_num(*v), range(lo, hi, lo_open, hi_open));
+    return v;
+  }
+
+  std::optional<int64_t> integer(const std::string& key, int64_t lo, int64_t hi, bool required) {
+    used_.insert(key);
+    const std::string field = name_ + "." + key;
+    const std::string allowed = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    if (!present(key)) {
+      if (required) throw InputError(field, "(missing)", allowed);
+      return std::nullopt;
+    }
+    const auto& node = *table_->get(key);
+    auto i = node.value_exact<int64_t>();
+    if (!i) throw InputError(field, describe(node), allowed);
+    if (*i < lo || *i > hi) throw InputError(field, std::to_string(*i), allowed);
+    return i;
+  }
+
+  std::optional<std::string> string(const std::string& key) {
+    used_.insert(key);
+    if (!present(key)) return std::nullopt;
+    const auto& node = *table_->get(key);
+    auto s = node.value_exact<std::string>();
+    if (!s) throw InputError(name_ + "." + key, describe(node), "a string");
+    return s;
+  }
+
+  std::vector<double> numbers(const std::string& key, double lo, double hi, bool lo_open) {
+    used_.insert(key);
+    const std::string field = name_ + "." + key;
+    const std::string allowed = "a non-empty array of numbers in " + range(lo, hi, lo_open, false);
+    if (!present(key)) throw InputError(field, "(missing)", allowed);
+    const auto* arr = table_->get(key)->as_array();
+    if (!arr || arr->empty()) throw InputError(field, describe(*table_->get(key)), allowed);
+    std::vector<double> out;
+    for (size_t k = 0; k < arr->size(); ++k) {
+      const auto& node = *arr->get(k);
+      std::optional<double> v;
+      if (auto f = node.value_exact<double>()) v = *f;
+      else if (auto i = node.value_exact<int64_t>()) v = static_cast<double>(*i);
+      const std::string item = field + "[" + std::to_string(k) + "]";
+      if (!v) throw InputError(item, describe(node), allowed);
+      if (!std::isfinite(*v) || (lo_open ? *v <= lo : *v < lo) || *v > hi)
+        throw InputError(item, fmt_num(*v), range(lo, hi, lo_open, false));
+      out.push_back(*v);
+    }
+    return out;
+  }
+
+  void reject_unknown() const {
+    if (!table_) return;
+    for (const auto& [k, v] : *table_) {
+      const std::string key(k.str());
+      if (!used_.count(key)) throw InputError(name_ + "." + key, describe(v), "no such key in [" + name_ + "]");
+    }
+  }
+
+ private:
+  static std::string range(double lo, double hi, bool lo_open, bool hi_open) {
+    auto side = [](double x) {
+      if (x == std::numeric_limits<double>::infinity()) return std::string("inf");
+      return fmt_num(x);
+    };
+    return std::string(lo_open ? "(" : "[") + side(lo) + ", " + side(hi) + (hi_open ? ")" : "]");
+  }
+  static std::string describe(const toml::node& node) {
+    std::ostringstream os;
+    if (node.is_table()) return "(a table)";
+    if (node.is_array()) return "(an array)";
+    node.visit([&](auto&& v) {
+      if constexpr (toml::is_string<decltype(v)>) os << '"' << v.get() << '"';
+      else if constexpr (toml::is_value<decltype(v)>) os << v.get();
+    });
+    return os.str();
+  }
+  const toml::table* table_;
+  std::string name_;
+  std::set<std::string> used_;
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+const toml::table* section(const toml::table& root, const std::string& name, bool required) {
+  const auto* node = root.get(name);
+  if (!node) {
+    if (required) throw InputError("[" + name + "]", "(missing)", "a table");
+    return nullptr;
+  }
+  const auto* t = node->as_table();
+  if (!t) throw InputError(name, "(not a table)", "a table [" + name + "]");
+  return t;
+}
+
+void read_deck(const toml::table& root, Case& c) {
+  TableReader r(section(root, "deck", true), "deck");
+  auto& d = c.design;
+  d.name = r.string("name").value_or("");
+  d.aperture_x = units::from_mm(*r.number("aperture_x_mm", 0, 1000, true, true));
+  d.aperture_y = units::from_mm(*r.number("aperture_y_mm", 0, 1000, true, true));
+  d.bar_x = units::from_mm(*r.number("bar_x_mm", 0, 1000, true, true));
+  d.bar_y = units::from_mm(*r.number("bar_y_mm", 0, 1000, true, true));
+  d.length = units::from_mm(*r.number("length_mm", 0, 1e5, true, true));
+  d.thickness = units::from_mm(*r.number("thickness_mm", 0, 100, true, true));
+  d.incline_rad = units::from_deg(*r.number("incline_deg", -45, 45, true));
+  const double width_mm = *r.number("width_mm", 0, 1e5, true, true);
+  d.width = units::from_mm(width_mm);
+  // X is periodic: the width must hold a whole number of pitches, or the hole lattice would not close.
+  const double n = d.width / d.pitch_x();
+  const double nearest = std::max(1.0, std::round(n));
+  if (std::abs(n - nearest) > 1e-6 * nearest) {
+    throw InputError("deck.width_mm", fmt_num(width_mm),
+                     "a whole multiple of the pitch aperture_x_mm + bar_x_mm = " +
+                         fmt_num(units::to_mm(d.pitch_x())) + " mm (nearest: " +
+                         fmt_num(units::to_mm(nearest * d.pitch_x())) + " mm)");
+  }
+  r.reject_unknown();
+}
+
+void read_vibration(const toml::table& root, Case& c) {
+  TableReader r(section(root, "vibration", true), "vibration");
+  auto& d = c.design;
+  d.amplitude = units::from_mm(*r.number("amplitude_mm", 0, 100, true));
+  d.frequency_hz = *r.number("frequency_hz", 0, 1000, true);
+  d.vibration_angle_rad = units::from_deg(*r.number("angle_deg", 0, 180, true));
+  r.reject_unknown();
+}
+
+SurfaceProperties read_surface(TableReader& r) {
+  SurfaceProperties s;
+  s.sliding_friction = *r.number("sliding_friction", 0, 10, true);
+  s.rolling_friction = *r.number("rolling_friction", 0, 1, true);
+  s.damping_s = *r.number("damping_s", 0, 1, true);
+  return s;
+}
+
+void read_material(const toml::table& root, Case& c) {
+  TableReader r(section(root, "material", true), "material");
+  auto& m = c.material;
+  m.density_kg_m3 = *r.number("density_kg_m3", 0, 1e5, true, true);
+  m.young_pa = *r.number("young_pa", 0, 1e13, true, true);
+  m.poisson = *r.number("poisson", 0, 0.5, true, false, true);
+  m.surface = read_surface(r);
+  r.reject_unknown();
+  TableReader w(section(root, "deck_contact", true), "deck_contact");
+  c.deck_surface = read_surface(w);
+  w.reject_unknown();
+}
+
+void read_feed(const toml::table& root, Case& c) {
+  TableReader r(section(root, "feed", true), "feed");
+  auto& f = c.feed;
+  f.mass_rate_kg_s = *r.number("rate_kg_s", 0, 1e3, true);
+  const auto d = r.numbers("diameters_mm", 0, 1000, true);
+  const auto w = r.numbers("mass_fractions", 0, 1, false);
+  if (w.size() != d.size()) {
+    throw InputError("feed.mass_fractions", "(" + std::to_string(w.size()) + " values)",
+                     "one per diameter (" + std::to_string(d.size()) + ")");
+  }
+  double sum = 0;
+  for (double x : w) sum += x;
+  if (std::abs(sum - 1.0) > 1e-6) throw InputError("feed.mass_fractions", "(sum " + fmt_num(sum) + ")", "a sum of 1");
+  f.classes.clear();
+  for (size_t k = 0; k < d.size(); ++k) {
+    if (k > 0 && d[k] <= d[k - 1])
+      throw InputError("feed.diameters_mm[" + std::to_string(k) + "]", fmt_num(d[k]),
+                       "increasing diameters (greater than " + fmt_num(d[k - 1]) + ")");
+    f.classes.push_back({units::from_mm(d[k]), w[k]});
+  }
+  f.zone_start = units::from_mm(r.number("zone_start_mm", 0, units::to_mm(c.design.length), false).value_or(0.0));
+  f.zone_length = units::from_mm(
+      r.number("zone_length_mm", 0, units::to_mm(c.design.length), false, true).value_or(50.0));
+  if (f.zone_start + f.zone_length > c.design.length * (1 + 1e-12))
+    throw InputError("feed.zone_length_mm", fmt_num(units::to_mm(f.zone_length)),
+                     "a feed zone inside the deck (zone_start_mm + zone_length_mm <= length_mm)");
+  f.drop_height = units::from_mm(r.number("drop_height_mm", 0, 1000, false).value_or(20.0));
+  f.inlet_speed_m_s = r.number("inlet_speed_m_s", 0, 100, false).value_or(0.1);
+  r.reject_unknown();
+}
+
+void read_run(const toml::table& root, Case& c) {
+  TableReader r(section(root, "run", true), "run");
+  auto& run = c.run;
+  run.end_time_s = *r.number("end_time_s", 0, 1e6, true, true);
+  run.steady_from_s = r.number("steady_from_s", 0, run.end_time_s, false, false, true).value_or(0.0);
+  run.snapshot_every_s = r.number("snapshot_every_s", 0, kInf, false, true).value_or(0.05);
+  run.checkpoint_every_s = r.number("checkpoint_every_s", 0, kInf, false, true).value_or(0.5);
+  run.max_impact_speed_m_s = r.number("max_impact_speed_m_s", 0, 100, false, true).value_or(1.0);
+  run.skin = units::from_mm(r.number("skin_mm", 0, 100, false, true).value_or(0.5));
+  run.segments = static_cast<int>(r.integer("segments", 1, 10000, false).value_or(10));
+  run.seed = static_cast<std::uint64_t>(r.integer("seed", 0, std::numeric_limits<int64_t>::max(), false).value_or(1));
+  const auto limits = time_step_limits(c.material, smallest_diameter(c.feed), run.max_impact_speed_m_s);
+  if (auto dt = r.number("time_step_s", 0, kInf, false, true)) {
+    if (*dt > limits.stability) {
+      throw InputError("run.time_step_s", fmt_num(*dt),
+                       "at most the stability limit " + fmt_num(limits.stability) +
+                           " s (Hertz contact time " + fmt_num(limits.contact_time) + " s / 10, Rayleigh time " +
+                           fmt_num(limits.rayleigh) + " s / 2); recommended " + fmt_num(limits.recommended) + " s");
+    }
+    run.time_step_s = *dt;
+  } else {
+    run.time_step_s = limits.recommended;
+  }
+  r.reject_unknown();
+}
+
+}  // namespace
+
+double largest_diameter(const Feed& feed) {
+  double d = 0;
+  for (const auto& c : feed.classes) d = std::max(d, c.diameter);
+  return d;
+}
+
+double smallest_diameter(const Feed& feed) {
+  double d = kInf;
+  for (const auto& c : feed.classes) d = std::min(d, c.diameter);
+  return d;
+}
+
+Case parse_case(const std::string& toml_text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream where;
+    where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
+    throw InputError(where.str(), "(TOML syntax)", std::string("valid TOML: ") + std::string(e.description()));
+  }
+  static const std::set<std::string> kSections = {"deck", "vibration", "material", "deck_contact", "feed", "run"};
+  for (const auto& [k, v] : root) {
+    if (!kSections.count(std::string(k.str())))
+      throw InputError(std::string(k.str()), "(unknown section)",
+                       "one of [deck] [vibration] [material] [deck_contact] [feed] [run]");
+  }
+  Case c;
+  read_deck(root, c);
+  read_vibration(root, c);
+  read_material(root, c);
+  read_feed(root, c);
+  read_run(root, c);
+  c.source_text = toml_text;
+  return c;
+}
+
+Case load_case(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("case file", path, "a readable TOML file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_case(ss.str(), path);
+}
+
+}  // namespace sift::core

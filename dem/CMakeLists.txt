@@ -1,0 +1,8 @@
+add_library(sift_dem
+  src/perforated_deck.cpp
+)
+target_include_directories(sift_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(sift_dem PUBLIC sift_core)
+if(SIFT_OPENMP)
+  target_link_libraries(sift_dem PUBLIC OpenMP::OpenMP_CXX)
+endif()

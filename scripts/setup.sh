@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs every Debian package that sift's build, tests and demo need.
+# Idempotent: only packages that are missing are installed.
+# Set SIFT_WITH_CHROMIUM=1 to also install the headless browser used by the report test.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev libgsl-dev libnlopt-cxx-dev libnlopt-dev libhdf5-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  gnuplot-nox
+)
+if [[ "${SIFT_WITH_CHROMIUM:-0}" == "1" ]]; then
+  packages+=(chromium)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]} == 0)); then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

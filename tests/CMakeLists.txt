@@ -1,0 +1,16 @@
+# One GoogleTest executable per test file; each area's folder lists its own.
+include(GoogleTest)
+
+# sift_add_test(NAME SOURCE LIBS... [LABELS label...])
+function(sift_add_test name source)
+  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+foreach(area core dem models calibration e2e)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

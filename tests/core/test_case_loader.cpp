@@ -1,0 +1,146 @@
+// Case files: valid cases load with SI values; every kind of bad input is an InputError that names the key.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "sift/core/case.hpp"
+#include "sift/core/errors.hpp"
+
+namespace {
+
+const std::string kValid = R"(
+[deck]
+aperture_x_mm = 3.5
+aperture_y_mm = 3.5
+bar_x_mm = 3.0
+bar_y_mm = 3.0
+length_mm = 600
+width_mm = 65
+thickness_mm = 1.0
+incline_deg = 15
+[vibration]
+amplitude_mm = 1.0
+frequency_hz = 20
+angle_deg = 90
+[material]
+density_kg_m3 = 2500
+young_pa = 1e7
+poisson = 0.29
+sliding_friction = 0.3
+rolling_friction = 0.002
+damping_s = 1e-5
+[deck_contact]
+sliding_friction = 0.3
+rolling_friction = 0.002
+damping_s = 1e-5
+[feed]
+rate_kg_s = 0.1
+diameters_mm = [1.5, 2.0, 3.0]
+mass_fractions = [0.3, 0.3, 0.4]
+[run]
+end_time_s = 1.0
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+sift::core::InputError error_of(const std::string& text) {
+  try {
+    sift::core::parse_case(text);
+  } catch (const sift::core::InputError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no InputError for:\n" << text;
+  return {"", "", ""};
+}
+
+TEST(CaseLoader, ValidCaseLoadsInSi) {
+  const auto c = sift::core::parse_case(kValid);
+  EXPECT_DOUBLE_EQ(c.design.aperture_x, 3.5e-3);
+  EXPECT_DOUBLE_EQ(c.design.width, 0.065);
+  EXPECT_NEAR(c.design.open_area(), 3.5 * 3.5 / (6.5 * 6.5), 1e-12);
+  ASSERT_EQ(c.feed.classes.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.feed.classes[2].diameter, 3.0e-3);
+  EXPECT_GT(c.run.time_step_s, 0.0);  // automatic time step filled in
+}
+
+TEST(CaseLoader, UnknownKeyIsNamed) {
+  const auto e = error_of(replace(kValid, "incline_deg = 15", "incline_deg = 15\nincline_dge = 3"));
+  EXPECT_EQ(e.field(), "deck.incline_dge");
+}
+
+TEST(CaseLoader, MissingKeyIsNamed) {
+  const auto e = error_of(replace(kValid, "bar_y_mm = 3.0\n", ""));
+  EXPECT_EQ(e.field(), "deck.bar_y_mm");
+  EXPECT_EQ(e.value(), "(missing)");
+}
+
+TEST(CaseLoader, WrongTypeIsNamed) {
+  const auto e = error_of(replace(kValid, "frequency_hz = 20", "frequency_hz = \"fast\""));
+  EXPECT_EQ(e.field(), "vibration.frequency_hz");
+}
+
+TEST(CaseLoader, OutOfRangeValuesNameTheRange) {
+  auto e = error_of(replace(kValid, "aperture_x_mm = 3.5", "aperture_x_mm = -1"));
+  EXPECT_EQ(e.field(), "deck.aperture_x_mm");
+  EXPECT_EQ(e.value(), "-1");
+  EXPECT_NE(e.allowed().find("(0"), std::string::npos);
+  e = error_of(replace(kValid, "poisson = 0.29", "poisson = 0.5"));
+  EXPECT_EQ(e.field(), "material.poisson");
+  EXPECT_EQ(e.allowed(), "[0, 0.5)");
+  e = error_of(replace(kValid, "bar_x_mm = 3.0", "bar_x_mm = 0"));
+  EXPECT_EQ(e.field(), "deck.bar_x_mm");
+}
+
+TEST(CaseLoader, WidthMustBeWholePitches) {
+  const auto e = error_of(replace(kValid, "width_mm = 65", "width_mm = 66"));
+  EXPECT_EQ(e.field(), "deck.width_mm");
+  EXPECT_NE(e.allowed().find("6.5"), std::string::npos);
+}
+
+TEST(CaseLoader, TimeStepAboveStabilityLimitIsRejectedWithBothNumbers) {
+  const auto e = error_of(replace(kValid, "end_time_s = 1.0", "end_time_s = 1.0\ntime_step_s = 1e-3"));
+  EXPECT_EQ(e.field(), "run.time_step_s");
+  EXPECT_NE(e.allowed().find("stability limit"), std::string::npos);
+}
+
+TEST(CaseLoader, FractionsMustSumToOneAndMatchDiameters) {
+  auto e = error_of(replace(kValid, "[0.3, 0.3, 0.4]", "[0.3, 0.3, 0.3]"));
+  EXPECT_EQ(e.field(), "feed.mass_fractions");
+  e = error_of(replace(kValid, "[0.3, 0.3, 0.4]", "[0.5, 0.5]"));
+  EXPECT_EQ(e.field(), "feed.mass_fractions");
+}
+
+TEST(CaseLoader, SyntaxErrorGivesLocation) {
+  const auto e = error_of("[deck\naperture_x_mm = 3");
+  EXPECT_NE(e.field().find("<string>:"), std::string::npos);
+}
+
+TEST(CaseLoader, FuzzedInputsNeverCrash) {
+  // Deterministic mutations of a valid file: every outcome must be a parsed case or an InputError.
+  std::uint64_t state = 12345;
+  auto next = [&] { state = state * 6364136223846793005ULL + 1442695040888963407ULL; return state >> 33; };
+  const std::string alphabet = "[]=\"#.,-+e0123456789 \nabc_xyz";
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::string s = kValid;
+    const int edits = 1 + static_cast<int>(next() % 4);
+    for (int k = 0; k < edits; ++k) {
+      const size_t pos = next() % s.size();
+      switch (next() % 3) {
+        case 0: s[pos] = alphabet[next() % alphabet.size()]; break;
+        case 1: s.erase(pos, 1 + next() % 8); break;
+        default: s.insert(pos, 1, alphabet[next() % alphabet.size()]); break;
+      }
+    }
+    try {
+      sift::core::parse_case(s);
+    } catch (const sift::core::InputError&) {
+    }
+  }
+  SUCCEED();
+}
+
+}  // namespace
