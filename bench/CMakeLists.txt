@@ -1,1 +1,3 @@
 # Google Benchmark micro-benchmarks (not part of ctest). The throughput case is `sift bench`.
+add_executable(bench_deck bench_deck.cpp)
+target_link_libraries(bench_deck PRIVATE sift_dem benchmark::benchmark_main)

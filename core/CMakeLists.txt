@@ -1,8 +1,12 @@
 add_library(sift_core
+  src/attempt_stats.cpp
   src/case.cpp
   src/contact_time.cpp
+  src/run_file.cpp
   src/screen_design.cpp
 )
 target_include_directories(sift_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_core PRIVATE tomlplusplus::tomlplusplus)
+# Run files (HDF5) and the chi-square tail of the attempt statistics (GSL).
+target_link_libraries(sift_core PRIVATE hdf5::hdf5 GSL::gsl)
 target_compile_definitions(sift_core PUBLIC SIFT_VERSION="${PROJECT_VERSION}")

@@ -1,4 +1,8 @@
 add_library(sift_dem
+  src/bench_case.cpp
+  src/engine.cpp
+  src/impact.cpp
+  src/neighbor_list.cpp
   src/perforated_deck.cpp
 )
 target_include_directories(sift_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,4 +1,7 @@
 add_executable(sift
   main.cpp
+  cmd_attempts.cpp
+  cmd_bench.cpp
+  cmd_contact.cpp
 )
 target_link_libraries(sift PRIVATE sift_dem sift_core CLI11::CLI11 nlohmann_json::nlohmann_json)

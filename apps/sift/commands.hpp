@@ -5,6 +5,10 @@
 
 namespace sift::app {
 
+void add_contact_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
+void add_attempts_command(CLI::App& app);
+
 
 
 

@@ -10,6 +10,9 @@ int main(int argc, char** argv) {
   CLI::App app{"sift: vibrating-screen DEM, process models and their calibration"};
   app.require_subcommand(1);
   app.set_version_flag("--version", SIFT_VERSION);
+  sift::app::add_contact_command(app);
+  sift::app::add_bench_command(app);
+  sift::app::add_attempts_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

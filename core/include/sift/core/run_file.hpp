@@ -70,6 +70,7 @@ class RunFileWriter {
 
  private:
   struct Impl;
+  explicit RunFileWriter(std::unique_ptr<Impl> impl);  // used by resume()
   std::unique_ptr<Impl> impl_;
 };
 

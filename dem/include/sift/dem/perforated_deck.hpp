@@ -21,6 +21,14 @@ class PerforatedDeck {
 
   /// Touches of a sphere (centre in the deck frame, x already wrapped into [0, width)). Returns how many
   /// were written to `out` (at most kMaxDeckTouches).
+  ///
+  /// Where the sphere reaches past a hole corner into the bar crossing, the two walls meeting there see
+  /// the same piece of plate: their overlaps are then reduced (the shared corner's Hertz term xi^{3/2} is
+  /// split between them) so that the pair never pushes harder than the plate would without the hole, and
+  /// the force is continuous as the centre crosses into the hole column near a corner. A touch's overlap
+  /// is then the effective xi_n of that share. Holes count along Y only if they end strictly before L (a
+  /// bar of positive width closes the plate). A centre behind the back wall (y < 0) sees the plate as if
+  /// it went on into the wall; one past the discharge end (y > L) sees only the discharge edge.
   int touches(const Vec3& centre, double radius, DeckTouch* out) const;
 
   /// Index of the hole whose column contains (x, y) (x in [0, width)), or -1 over solid plate or off
@@ -35,11 +43,27 @@ class PerforatedDeck {
   /// Lower-left corner of hole (i, j) in the deck plane.
   double hole_x0(int i) const { return 0.5 * bar_x_ + i * pitch_x_; }
   double hole_y0(int j) const { return 0.5 * bar_y_ + j * pitch_y_; }
+  double aperture_x() const { return ax_; }
+  double aperture_y() const { return ay_; }
+
+  /// The four walls of a hole, named by the side of the hole they bound. Each wall is the solid half-slab
+  /// beyond that side (e.g. kWallMinusX = {x <= hole_x0(i), -t <= z <= 0}), so its face, its top and
+  /// bottom rim edges and its share of the hole's corners are one feature.
+  enum HoleWall : int { kWallMinusX = 0, kWallPlusX = 1, kWallMinusY = 2, kWallPlusY = 3 };
+  /// Feature key of one wall of hole `hole` (= j * holes_x + i), as written to DeckTouch::feature.
+  static constexpr std::int64_t wall_feature(std::int64_t hole, int wall) {
+    return kFirstHoleFeature + 4 * hole + wall;
+  }
 
  private:
   double ax_, ay_, bar_x_, bar_y_, pitch_x_, pitch_y_;
   double width_, length_, thickness_;
   int nx_, ny_;
+  double inv_pitch_x_, inv_pitch_y_;  // the hot-path lookup multiplies rather than divides
+
+  /// Finds the hole whose (open) column contains (x, y); x in [0, width]. False over solid or off the
+  /// plate. Shared by hole_at() and touches() so that both classify a point identically.
+  bool locate(double x, double y, int& i, int& j) const;
 };
 
 }  // namespace sift::dem

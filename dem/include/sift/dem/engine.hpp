@@ -1,0 +1,124 @@
+#pragma once
+// The DEM step loop: spheres with the contact law of the reference paper (eqs. 1-4) against each other
+// and against a deck, integrated with velocity Verlet for translation and rotation.
+//
+// Parallel design: the particle slots (sorted by cell, Y slowest) are cut into one contiguous range per
+// thread. A thread computes the pairs (i, j > i) of its own i and writes both spheres' loads directly
+// when j is in its range; loads on the few j beyond it (pairs across the boundary between slabs) go to
+// the thread's small ghost buffer, added in a fixed order after the loop. No atomics, no data races,
+// and bit-identical results for a given thread count.
+#include <cstdint>
+#include <span>
+#include <variant>
+#include <vector>
+
+#include "sift/dem/contact_law.hpp"
+#include "sift/dem/deck_motion.hpp"
+#include "sift/dem/deck_touch.hpp"
+#include "sift/dem/neighbor_list.hpp"
+#include "sift/dem/particles.hpp"
+#include "sift/dem/perforated_deck.hpp"
+
+namespace sift::dem {
+
+/// No deck at all (free particles, pair tests).
+struct NoDeck {
+  int touches(const Vec3&, double, DeckTouch*) const { return 0; }
+  std::int64_t hole_at(double, double) const { return -1; }
+};
+
+using Deck = std::variant<NoDeck, FlatDeck, PerforatedDeck>;
+
+struct EngineConfig {
+  ContactLaw pair_law;        // particle-particle
+  ContactLaw deck_law;        // particle-deck
+  Vec3 gravity;               // m/s^2, in the deck frame (tilted by the incline)
+  double time_step = 1e-6;    // s
+  double skin = 1e-3;         // m
+  Periodicity box;            // periodic lengths in X and Y (0: open)
+  DeckMotion motion;
+  int threads = 1;
+};
+
+struct StepCounts {
+  std::int64_t pair_contacts = 0;  // touching pairs in the last force evaluation
+  std::int64_t deck_contacts = 0;  // touching (sphere, deck feature) couples
+};
+
+class Engine {
+ public:
+  Engine(const EngineConfig& config, Deck deck);
+
+  /// Adds a sphere (the neighbour list is rebuilt before the next force evaluation).
+  void add(const ParticleInit& p);
+  /// Marks slot i as gone: it takes no further part and its slot is reclaimed at the next rebuild.
+  void remove(std::size_t i);
+  bool alive(std::size_t i) const { return !dead_[i]; }
+  std::size_t live_count() const { return particles_.size() - dead_count_; }
+
+  /// Advances by one time step.
+  void step();
+  void run(std::int64_t steps) {
+    for (std::int64_t k = 0; k < steps; ++k) step();
+  }
+  /// Rebuilds the neighbour list now (sorting and compacting slots). Checkpoints call it so that a
+  /// resumed run continues from exactly the same lists as the uninterrupted one.
+  void rebuild();
+
+  const Particles& particles() const { return particles_; }
+  /// Direct access for setting up states (tests, `sift contact`); call rebuild() after moving spheres.
+  Particles& mutable_particles() { return particles_; }
+  const Deck& deck() const { return deck_; }
+  const EngineConfig& config() const { return config_; }
+  double time() const { return time_; }
+  std::int64_t step_count() const { return steps_; }
+  void set_clock(double time, std::int64_t steps) { time_ = time; steps_ = steps; }
+  /// Between steps: change the time step, gravity or the deck motion (e.g. settle, then vibrate).
+  void set_time_step(double dt) { config_.time_step = dt; }
+  void set_gravity(const Vec3& g) { config_.gravity = g; }
+  void set_motion(const DeckMotion& m) { config_.motion = m; forces_valid_ = false; }
+  StepCounts counts() const { return counts_; }
+  Vec3 deck_displacement() const { return config_.motion.displacement(time_); }
+  Vec3 deck_velocity() const { return config_.motion.velocity(time_); }
+  std::size_t neighbor_builds() const { return list_.builds(); }
+  std::size_t neighbor_pairs() const { return list_.pairs(); }
+  std::size_t memory_bytes() const;
+
+  /// Tangential histories of touching pairs (ids, displacement), for checkpoints; and their restore.
+  struct PairHistory {
+    std::uint64_t id_i, id_j;
+    Vec3 xi;
+  };
+  std::vector<PairHistory> pair_histories() const;
+  void restore_pair_histories(std::span<const PairHistory> h);
+
+ private:
+  void compute_forces();
+  template <class D>
+  void compute_forces_with(const D& deck);
+  void kick(std::size_t lo, std::size_t hi, double h);
+  std::size_t range_begin(int t) const { return particles_.size() * t / threads_; }
+
+  EngineConfig config_;
+  Deck deck_;
+  Particles particles_;
+  NeighborList list_, old_list_;
+  std::vector<std::uint8_t> dead_;
+  std::size_t dead_count_ = 0;
+  bool dirty_ = true;          // structure changed: rebuild before the next force evaluation
+  bool forces_valid_ = false;  // loads belong to the current positions
+  int threads_ = 1;
+  double time_ = 0;
+  std::int64_t steps_ = 0;
+  StepCounts counts_;
+
+  // Ghost loads: for each thread, the sorted slots beyond its range that its pairs touch, and loads.
+  struct Ghosts {
+    std::vector<std::uint32_t> slot;
+    std::vector<Load> load;
+  };
+  std::vector<Ghosts> ghosts_;
+  std::vector<std::uint32_t> order_, new_of_old_;
+};
+
+}  // namespace sift::dem

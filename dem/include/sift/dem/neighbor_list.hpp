@@ -1,0 +1,94 @@
+#pragma once
+// Verlet neighbour lists built from linked cells. A half list: each pair (i, j) appears once, under
+// i < j, with everything the pair loop needs per entry (j, sqrt of the reduced radius, the contact's
+// tangential history). Built when some particle has moved more than half the skin since the last build;
+// histories of touching pairs are carried into the new list, through any reordering of the particles.
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "sift/dem/mindlin_tangential.hpp"
+#include "sift/dem/particles.hpp"
+
+namespace sift::dem {
+
+/// Periodic lengths of the domain (0: not periodic). X and Y may be periodic; Z never is.
+struct Periodicity {
+  double x = 0, y = 0;
+
+  /// Minimum image of a separation.
+  Vec3 wrap(Vec3 d) const {
+    if (x > 0) {
+      if (d.x > 0.5 * x) d.x -= x;
+      else if (d.x < -0.5 * x) d.x += x;
+    }
+    if (y > 0) {
+      if (d.y > 0.5 * y) d.y -= y;
+      else if (d.y < -0.5 * y) d.y += y;
+    }
+    return d;
+  }
+  /// Brings a position into the primary cell [0, x) x [0, y) along the periodic directions.
+  void wrap_position(Vec3& p) const {
+    if (x > 0) p.x -= x * std::floor(p.x / x);
+    if (y > 0) p.y -= y * std::floor(p.y / y);
+  }
+};
+
+class NeighborList {
+ public:
+  /// Slot order that sorts the live particles by cell (dead slots last, flagged in `dead`).
+  void spatial_order(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box,
+                     double skin, std::vector<std::uint32_t>& order);
+
+  /// Builds the list for the particles as they are now (all live).
+  void build(const Particles& p, const Periodicity& box, double skin);
+
+  /// Copies the histories of touching pairs from `old`, whose particle slot s is now slot new_of_old[s]
+  /// (kRemoved for particles that are gone).
+  void carry_history(const NeighborList& old, std::span<const std::uint32_t> new_of_old);
+  static constexpr std::uint32_t kRemoved = 0xffffffffu;
+
+  /// True when a particle has moved more than half the skin since the build.
+  bool stale(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box) const;
+
+  /// Whether slot i, now at x, has moved more than half the skin since the build.
+  bool moved_too_far(std::size_t i, const Vec3& x, const Periodicity& box) const {
+    return i >= x_build_.size() || norm2(box.wrap(x - x_build_[i])) > 0.25 * skin_ * skin_;
+  }
+
+  std::size_t pairs() const { return neighbor_.size(); }
+  std::span<const std::uint32_t> offsets() const { return offsets_; }
+  std::span<const std::uint32_t> neighbors() const { return neighbor_; }
+  std::span<const double> sqrt_reduced_radius() const { return sqrt_rbar_; }
+  std::span<TangentialHistory> history() { return history_; }
+  std::span<const TangentialHistory> history() const { return history_; }
+  std::span<std::uint8_t> touching() { return touching_; }
+  std::span<const std::uint8_t> touching() const { return touching_; }
+  std::size_t builds() const { return builds_; }
+  std::size_t memory_bytes() const;
+
+ private:
+  struct Grid {
+    double lo[3], size[3];
+    int n[3];
+    bool periodic[2];
+  };
+  Grid make_grid(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box, double skin,
+                 double max_radius) const;
+  int cell_of(const Grid& g, const Vec3& x) const;
+
+  std::vector<std::uint32_t> offsets_, neighbor_;
+  std::vector<double> sqrt_rbar_;
+  std::vector<TangentialHistory> history_;
+  std::vector<std::uint8_t> touching_;
+  std::vector<Vec3> x_build_;
+  double skin_ = 0;
+  std::size_t builds_ = 0;
+  // scratch reused across builds
+  std::vector<std::uint32_t> cell_start_, cell_count_;
+  std::vector<int> cell_;
+};
+
+}  // namespace sift::dem

@@ -1,0 +1,120 @@
+#pragma once
+// Particle state as a structure of arrays: each quantity is one contiguous array indexed by particle slot,
+// so the step loop streams exactly the fields it uses. Slots are reordered (by cell, for locality) and
+// compacted (removals) only between steps, by the engine; `id` is the particle's name for the whole run.
+#include <algorithm>
+#include <cstdint>
+#include <cmath>
+#include <numbers>
+#include <span>
+#include <vector>
+
+#include "sift/core/vec3.hpp"
+#include "sift/dem/mindlin_tangential.hpp"
+
+namespace sift::dem {
+
+using core::Vec3;
+
+/// Tangential histories of a sphere's contacts with deck features, keyed by feature (DeckTouch::feature).
+struct DeckHistory {
+  static constexpr int kSlots = 4;
+  std::int64_t feature[kSlots] = {0, 0, 0, 0};  // 0: free slot
+  TangentialHistory h[kSlots];
+
+  /// The slot for `key`, or a free one claimed for it; nullptr only if all are taken by other features.
+  TangentialHistory* find_or_claim(std::int64_t key) {
+    int free_slot = -1;
+    for (int s = 0; s < kSlots; ++s) {
+      if (feature[s] == key) return &h[s];
+      if (feature[s] == 0 && free_slot < 0) free_slot = s;
+    }
+    if (free_slot < 0) return nullptr;
+    feature[free_slot] = key;
+    h[free_slot] = {};
+    return &h[free_slot];
+  }
+};
+
+/// What a sphere's contacts exert on it during one step (gravity is added by the integrator). Kept
+/// together, one cache line, because the pair loop adds all of it at once to two scattered spheres.
+struct alignas(64) Load {
+  Vec3 force;           // N
+  Vec3 torque;          // N m
+  double rolling = 0;   // sum of mu_r R |F_n| over the contacts, N m (applied along -omega_hat)
+
+  void clear() { *this = Load{}; }
+  Load& operator+=(const Load& o) {
+    force += o.force;
+    torque += o.torque;
+    rolling += o.rolling;
+    return *this;
+  }
+};
+
+struct ParticleInit {
+  Vec3 position, velocity, spin;
+  double radius = 0;
+  double density = 0;
+  std::uint64_t id = 0;
+  std::int32_t size_class = 0;
+};
+
+struct Particles {
+  std::vector<Vec3> x, v, w;       // position (m), velocity (m/s), angular velocity (rad/s)
+  std::vector<Load> load;          // contact loads of the current step
+  std::vector<double> radius, sqrt_radius, inv_mass, inv_inertia;
+  std::vector<std::uint64_t> id;
+  std::vector<std::int32_t> size_class;
+  std::vector<std::uint8_t> deck_touches;  // number of deck features touched this step
+  std::vector<DeckHistory> deck_history;
+
+  std::size_t size() const { return x.size(); }
+
+  void add(const ParticleInit& p) {
+    const double r = p.radius;
+    const double mass = p.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    x.push_back(p.position);
+    v.push_back(p.velocity);
+    w.push_back(p.spin);
+    load.emplace_back();
+    radius.push_back(r);
+    sqrt_radius.push_back(std::sqrt(r));
+    inv_mass.push_back(1.0 / mass);
+    inv_inertia.push_back(1.0 / (0.4 * mass * r * r));
+    id.push_back(p.id);
+    size_class.push_back(p.size_class);
+    deck_touches.push_back(0);
+    deck_history.emplace_back();
+  }
+
+  double mass(std::size_t i) const { return 1.0 / inv_mass[i]; }
+
+  template <class Fn>
+  void for_each_array(Fn&& fn) {
+    fn(x); fn(v); fn(w); fn(load); fn(radius); fn(sqrt_radius); fn(inv_mass);
+    fn(inv_inertia); fn(id); fn(size_class); fn(deck_touches); fn(deck_history);
+  }
+
+  /// Applies a permutation: new slot k takes old slot order[k].
+  /// Slots beyond order.size() are dropped.
+  void permute(std::span<const std::uint32_t> order) {
+    for_each_array([&](auto& a) {
+      auto copy = a;
+      a.resize(order.size());
+      for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
+    });
+  }
+
+  /// Removes the slots flagged in `remove` (keeping the order of the rest).
+  void compact(std::span<const std::uint8_t> remove) {
+    for_each_array([&](auto& a) {
+      std::size_t out = 0;
+      for (std::size_t k = 0; k < a.size(); ++k)
+        if (!remove[k]) a[out++] = a[k];
+      a.resize(out);
+    });
+  }
+};
+
+}  // namespace sift::dem

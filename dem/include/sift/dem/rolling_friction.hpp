@@ -1,0 +1,31 @@
+#pragma once
+// Rolling resistance of the reference paper, eq. 2: a torque -mu_r R_i |F_n| omega_hat_i on sphere i per
+// contact. Every such torque on a sphere points along -omega_hat_i, so a contact only adds the scalar
+// mu_r R_i |F_n| to the sphere's rolling moment; the integrator applies the sum along -omega_hat and
+// caps the change of spin so that friction can stop a rotation but never reverse it within a step.
+#include <algorithm>
+#include <cmath>
+
+#include "sift/core/vec3.hpp"
+
+namespace sift::dem {
+
+using core::Vec3;
+
+struct RollingFrictionParams {
+  double rolling_friction = 0;  // mu_r
+};
+
+inline double rolling_moment(const RollingFrictionParams& p, double radius, double normal_force) {
+  return p.rolling_friction * radius * normal_force;
+}
+
+/// Applies a rolling moment M (N m) over a time h to the spin w of a sphere with inverse inertia inv_i.
+inline void apply_rolling_moment(Vec3& w, double moment, double inv_inertia, double h) {
+  const double spin = norm(w);
+  if (spin == 0.0 || moment == 0.0) return;
+  const double drop = std::min(moment * inv_inertia * h, spin);
+  w *= (spin - drop) / spin;
+}
+
+}  // namespace sift::dem

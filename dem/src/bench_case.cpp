@@ -1,0 +1,119 @@
+#include "sift/dem/bench_case.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "sift/core/units.hpp"
+#include "sift/dem/engine.hpp"
+#include "sift/dem/impact.hpp"
+
+namespace sift::dem {
+
+BenchResult run_bench(const BenchOptions& o, bool progress) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  core::Material m;
+  m.density_kg_m3 = 2500;
+  m.young_pa = 1e7;
+  m.poisson = 0.29;
+  m.surface = {0.3, 0.002, 0.0};
+  // gamma_n for restitution 0.5 of a mid-size sphere at a typical bed impact speed (0.5 m/s); the
+  // restitution of eq. 3 varies only weakly (as v^{1/5}) with speed.
+  ImpactSetup imp;
+  imp.material = m;
+  imp.diameter = 3e-3;
+  imp.speed = 0.5;
+  m.surface.damping_s = damping_for_restitution(imp, 0.5);
+
+  const double a = 0.065 / 12.0;  // lattice spacing > largest diameter
+  const int nx = 12, nz = 15;
+  const std::int64_t per_layer_row = nx * nz;
+  const int ny = static_cast<int>((o.particles + per_layer_row - 1) / per_layer_row);
+  EngineConfig cfg;
+  cfg.pair_law = ContactLaw::between(m, m.surface);
+  cfg.deck_law = cfg.pair_law;
+  cfg.gravity = {0, 0, -core::units::kGravity};
+  cfg.time_step = o.settle_step;
+  cfg.skin = 1e-3;
+  cfg.box = {nx * a, ny * a};
+  cfg.threads = o.threads;
+  Deck deck = FlatDeck{};
+  if (o.apertures) {
+    core::ScreenDesign d;
+    // Holes smaller than the smallest sphere, so that the bed stays and every floor contact is resolved
+    // against the hole lattice (faces, rim edges, corners): pitch 2.5 mm = 65 mm / 26.
+    d.aperture_x = d.aperture_y = 1.4e-3;
+    d.bar_x = d.bar_y = 1.1e-3;
+    d.width = cfg.box.x;
+    d.length = 1e9;  // the bed is periodic in Y: the plate has no ends within reach
+    d.thickness = 1e-3;
+    deck = PerforatedDeck(d);
+  }
+  Engine e(cfg, deck);
+  static constexpr double kDiameters[6] = {1.5e-3, 2.0e-3, 2.5e-3, 3.0e-3, 4.0e-3, 5.0e-3};
+  std::mt19937_64 rng(1234);
+  std::uniform_real_distribution<double> jitter(-2e-4, 2e-4);
+  std::int64_t id = 0;
+  for (int k = 0; k < nz && id < o.particles; ++k)
+    for (int j = 0; j < ny && id < o.particles; ++j)
+      for (int i = 0; i < nx && id < o.particles; ++i, ++id) {
+        const int cls = static_cast<int>(id % 6);  // equal numbers per class
+        const Vec3 x{(i + 0.5) * a + jitter(rng), (j + 0.5) * a + jitter(rng), (k + 1.5) * a + jitter(rng)};
+        e.add({x, {0, 0, -0.5}, {}, 0.5 * kDiameters[cls], m.density_kg_m3, static_cast<std::uint64_t>(id), cls});
+      }
+  auto run_for = [&](double seconds, const char* phase) {
+    const auto n = static_cast<std::int64_t>(std::llround(seconds / e.config().time_step));
+    for (std::int64_t s = 0; s < n; ++s) {
+      e.step();
+      if (progress && s % 10000 == 0)
+        std::fprintf(stderr, "\rbench: %s %.3f s  ", phase, static_cast<double>(s) * e.config().time_step);
+    }
+  };
+  run_for(o.settle_time, "settle");
+  e.set_gravity({0, core::units::kGravity * std::sin(core::units::from_deg(15.0)),
+                 -core::units::kGravity * std::cos(core::units::from_deg(15.0))});
+  e.set_clock(0.0, e.step_count());
+  e.set_motion({1e-3, 20.0, core::units::from_deg(90.0)});
+  run_for(o.warm_time, "warm-up");
+  e.set_time_step(o.time_step);
+  e.run(static_cast<std::int64_t>(o.untimed_steps));
+  const auto t1 = clock::now();
+
+  BenchResult r;
+  r.particles = static_cast<std::int64_t>(e.live_count());
+  r.contacts_per_particle_min = 1e300;
+  const std::size_t builds0 = e.neighbor_builds();
+  double contact_sum = 0;
+  std::int64_t samples = 0;
+  const auto t_start = clock::now();
+  for (std::int64_t s = 0; s < o.steps; ++s) {
+    e.step();
+    if (s % 100 == 0) {
+      const auto c = e.counts();
+      const double cpp = (2.0 * c.pair_contacts + c.deck_contacts) / static_cast<double>(e.live_count());
+      contact_sum += cpp;
+      ++samples;
+      r.contacts_per_particle_min = std::min(r.contacts_per_particle_min, cpp);
+      r.contacts_per_particle_max = std::max(r.contacts_per_particle_max, cpp);
+    }
+  }
+  const auto t_end = clock::now();
+  if (progress) std::fprintf(stderr, "\r%60s\r", "");
+  r.wall_time_s = std::chrono::duration<double>(t_end - t_start).count();
+  r.setup_time_s = std::chrono::duration<double>(t1 - t0).count();
+  r.steps = o.steps;
+  r.threads = e.config().threads;
+  r.time_step_s = o.time_step;
+  r.damping_s = m.surface.damping_s;
+  r.particle_steps_per_s = static_cast<double>(r.particles) * static_cast<double>(o.steps) / r.wall_time_s;
+  r.contacts_per_particle = samples ? contact_sum / samples : 0;
+  r.neighbor_builds = static_cast<std::int64_t>(e.neighbor_builds() - builds0);
+  r.engine_memory_bytes = e.memory_bytes();
+  r.neighbors_per_particle = static_cast<double>(e.neighbor_pairs()) / static_cast<double>(r.particles);
+  return r;
+}
+
+}  // namespace sift::dem
