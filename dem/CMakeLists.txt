@@ -1,4 +1,5 @@
 add_library(sift_dem
+  src/attempt_tracker.cpp
   src/bench_case.cpp
   src/engine.cpp
   src/impact.cpp

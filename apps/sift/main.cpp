@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   sift::app::add_contact_command(app);
   sift::app::add_bench_command(app);
   sift::app::add_attempts_command(app);
+  sift::app::add_fit_command(app);
+  sift::app::add_predict_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,289 @@
+// sift predict (FIT.json | --model NAME [--param NAME=VALUE ...]) DESIGN.toml [--vary KEY=FROM:TO:N]:
+// passings per size class, along the deck, and the partition summary of a design, from a fitted (or
+// hand-parameterised) process model; --vary sweeps one design key.
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "sift/calibration/efficiency_curve.hpp"
+#include "sift/calibration/fit_file.hpp"
+#include "sift/core/case.hpp"
+#include "sift/core/errors.hpp"
+#include "sift/core/units.hpp"
+#include "sift/process_models/partition.hpp"
+#include "sift/process_models/registry.hpp"
+
+namespace sift::app {
+namespace {
+
+using core::units::to_mm;
+using nlohmann::json;
+
+struct PredictOptions {
+  std::vector<std::string> files;
+  std::string model;
+  std::vector<std::string> params;
+  std::string vary;
+  bool json = false;
+};
+
+/// A design key that --vary can sweep: how to set it (value in the key's unit) and its allowed range.
+struct VaryKey {
+  const char* name;
+  double lo, hi;
+  bool lo_open;
+  std::function<void(core::ScreenDesign&, double)> set;
+};
+
+std::vector<VaryKey> vary_keys() {
+  using core::units::from_deg;
+  using core::units::from_mm;
+  return {
+      {"aperture_x_mm", 0, 1000, true, [](core::ScreenDesign& d, double v) { d.aperture_x = from_mm(v); }},
+      {"aperture_y_mm", 0, 1000, true, [](core::ScreenDesign& d, double v) { d.aperture_y = from_mm(v); }},
+      {"bar_x_mm", 0, 1000, true, [](core::ScreenDesign& d, double v) { d.bar_x = from_mm(v); }},
+      {"bar_y_mm", 0, 1000, true, [](core::ScreenDesign& d, double v) { d.bar_y = from_mm(v); }},
+      {"length_mm", 0, 1e5, true, [](core::ScreenDesign& d, double v) { d.length = from_mm(v); }},
+      {"thickness_mm", 0, 100, true, [](core::ScreenDesign& d, double v) { d.thickness = from_mm(v); }},
+      {"incline_deg", -45, 45, false, [](core::ScreenDesign& d, double v) { d.incline_rad = from_deg(v); }},
+      {"frequency_hz", 0, 1000, false, [](core::ScreenDesign& d, double v) { d.frequency_hz = v; }},
+      {"amplitude_mm", 0, 100, false, [](core::ScreenDesign& d, double v) { d.amplitude = from_mm(v); }},
+      {"angle_deg", 0, 180, false,
+       [](core::ScreenDesign& d, double v) { d.vibration_angle_rad = from_deg(v); }},
+  };
+}
+
+double parse_number(const std::string& text, const std::string& field, const std::string& allowed) {
+  double v = 0;
+  const auto* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(v))
+    throw core::InputError(field, text, allowed);
+  return v;
+}
+
+struct Sweep {
+  VaryKey key;
+  std::vector<double> values;
+};
+
+Sweep parse_vary(const std::string& spec) {
+  const auto keys = vary_keys();
+  std::string names;
+  for (const auto& k : keys) names += (names.empty() ? "" : ", ") + std::string(k.name);
+  const auto eq = spec.find('=');
+  const std::string key = spec.substr(0, eq);
+  const VaryKey* found = nullptr;
+  for (const auto& k : keys)
+    if (key == k.name) found = &k;
+  if (!found)
+    throw core::InputError("--vary", key.empty() ? spec : key, "KEY=FROM:TO:N with KEY one of " + names);
+  const std::string range = eq == std::string::npos ? "" : spec.substr(eq + 1);
+  const auto c1 = range.find(':');
+  const auto c2 = c1 == std::string::npos ? std::string::npos : range.find(':', c1 + 1);
+  const std::string form = "--vary " + key;
+  if (c2 == std::string::npos)
+    throw core::InputError(form, range.empty() ? "(no range)" : range, "FROM:TO:N");
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%s%g, %g]", found->lo_open ? "(" : "[", found->lo, found->hi);
+  const std::string bounds = buf;
+  const double from = parse_number(range.substr(0, c1), form + " FROM", "a number in " + bounds);
+  const double to = parse_number(range.substr(c1 + 1, c2 - c1 - 1), form + " TO", "a number in " + bounds);
+  const double nd = parse_number(range.substr(c2 + 1), form + " N", "a whole number in [1, 10000000]");
+  if (nd != std::floor(nd) || nd < 1 || nd > 1e7)
+    throw core::InputError(form + " N", range.substr(c2 + 1), "a whole number in [1, 10000000]");
+  for (double v : {from, to}) {
+    if ((found->lo_open ? v <= found->lo : v < found->lo) || v > found->hi)
+      throw core::InputError(form, range, "FROM and TO in " + bounds);
+  }
+  Sweep s{*found, {}};
+  const auto n = static_cast<std::size_t>(nd);
+  s.values.resize(n);
+  for (std::size_t k = 0; k < n; ++k) s.values[k] = n == 1 ? from : from + (to - from) * k / (n - 1);
+  return s;
+}
+
+struct Prediction {
+  core::PassingResult passing;
+  process_models::PartitionSummary summary;
+};
+
+Prediction predict(const process_models::ModelEntry& m, const std::vector<double>& theta, const core::Case& c,
+                   const core::ScreenDesign& design) {
+  Prediction p;
+  p.passing = m.predict(design, c.feed, theta, c.run.segments);
+  const auto d = c.feed.diameters();
+  const auto e = p.passing.partition_to_oversize();
+  p.summary = process_models::summarize_partition(d, e);
+  return p;
+}
+
+json number(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
+
+json result_json(const Prediction& p) {
+  json classes = json::array();
+  for (const auto& c : p.passing.classes) {
+    classes.push_back({{"diameter_mm", to_mm(c.diameter)},
+                       {"percent_passing", 100.0 * c.fraction_passing},
+                       {"along_deck_fraction", c.along_deck_fraction}});
+  }
+  const auto& s = p.summary;
+  return {{"classes", classes},
+          {"d50_mm", number(to_mm(s.d50))},
+          {"d25_mm", number(to_mm(s.d25))},
+          {"d75_mm", number(to_mm(s.d75))},
+          {"ep_mm", number(to_mm(s.ep))},
+          {"imperfection", number(s.imperfection)},
+          {"sharpness", number(s.sharpness)}};
+}
+
+json curves_json(const Prediction& p) {
+  json out = json::object();
+  std::vector<double> diam, e = p.passing.partition_to_oversize();
+  for (const auto& c : p.passing.classes) diam.push_back(c.diameter);
+  using CurveFitter = calibration::EfficiencyCurveFit (*)(std::span<const double>, std::span<const double>);
+  for (CurveFitter fitter : {&calibration::fit_whiten, &calibration::fit_plitt}) {
+    try {
+      const auto f = fitter(diam, e);
+      json cj = {{"rmse", f.rmse}};
+      for (std::size_t k = 0; k < f.names.size(); ++k) {
+        if (f.names[k] == "d50c_m")
+          cj["d50c_mm"] = to_mm(f.values[k]);
+        else
+          cj[f.names[k]] = f.values[k];
+      }
+      out[f.curve] = cj;
+    } catch (const core::InputError&) {
+      // too few classes for this curve: leave it out
+    }
+  }
+  return out;
+}
+
+std::string fmt(double x, const char* spec = "%.4g") {
+  if (!std::isfinite(x)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, spec, x);
+  return buf;
+}
+
+void print_prediction(const Prediction& p) {
+  std::printf("%10s %10s   along the deck (passed fraction of the class per segment, feed end first)\n",
+              "d_mm", "%passing");
+  for (const auto& c : p.passing.classes) {
+    std::printf("%10s %10s  ", fmt(to_mm(c.diameter)).c_str(),
+                fmt(100.0 * c.fraction_passing, "%.2f").c_str());
+    for (double f : c.along_deck_fraction) std::printf(" %.4f", f);
+    std::printf("\n");
+  }
+  const auto& s = p.summary;
+  std::printf("partition to oversize: d50 %s mm, d25 %s mm, d75 %s mm, Ep %s mm, imperfection %s\n",
+              fmt(to_mm(s.d50)).c_str(), fmt(to_mm(s.d25)).c_str(), fmt(to_mm(s.d75)).c_str(),
+              fmt(to_mm(s.ep)).c_str(), fmt(s.imperfection).c_str());
+}
+
+void run_predict(const PredictOptions& o) {
+  std::string case_path;
+  process_models::ModelEntry model;
+  std::vector<double> theta;
+  if (!o.model.empty()) {
+    if (o.files.size() != 1)
+      throw core::InputError("DESIGN.toml", std::to_string(o.files.size()) + " files",
+                             "one case file with --model");
+    case_path = o.files[0];
+    model = process_models::find_model(o.model);
+    theta = model.defaults();
+  } else {
+    if (o.files.size() != 2)
+      throw core::InputError("arguments", std::to_string(o.files.size()) + " files",
+                             "FIT.json DESIGN.toml, or --model NAME DESIGN.toml");
+    const auto fitted = calibration::read_fit_file(o.files[0]);
+    model = process_models::find_model(fitted.model);
+    theta = calibration::parameter_vector(model, fitted, o.files[0]);
+    case_path = o.files[1];
+  }
+  for (const auto& p : o.params) {
+    const auto eq = p.find('=');
+    if (eq == std::string::npos) throw core::InputError("--param", p, "NAME=VALUE");
+    const std::size_t k = model.parameter_index(p.substr(0, eq), "--param");
+    theta[k] = parse_number(p.substr(eq + 1), "--param " + p.substr(0, eq), "a number");
+  }
+  process_models::check_parameters(model.parameters, theta);
+  const core::Case c = core::load_case(case_path);
+  json params = json::object();
+  for (std::size_t k = 0; k < theta.size(); ++k) params[model.parameters[k].name] = theta[k];
+
+  if (o.vary.empty()) {
+    const auto p = predict(model, theta, c, c.design);
+    if (o.json) {
+      json j = result_json(p);
+      j["model"] = model.name;
+      j["parameters"] = params;
+      j["design"] = c.design.name;
+      j["segments"] = c.run.segments;
+      j["efficiency_curves"] = curves_json(p);
+      std::printf("%s\n", j.dump(2).c_str());
+    } else {
+      std::printf("model %s, design %s\n", model.name.c_str(),
+                  c.design.name.empty() ? case_path.c_str() : c.design.name.c_str());
+      print_prediction(p);
+    }
+    return;
+  }
+  const Sweep sweep = parse_vary(o.vary);
+  if (o.json) {
+    json list = json::array();
+    core::ScreenDesign d = c.design;
+    for (double v : sweep.values) {
+      sweep.key.set(d, v);
+      json r = result_json(predict(model, theta, c, d));
+      r["value"] = v;
+      list.push_back(std::move(r));
+    }
+    json j = {{"model", model.name},        {"parameters", params},  {"design", c.design.name},
+              {"segments", c.run.segments}, {"key", sweep.key.name}, {"sweep", std::move(list)}};
+    std::printf("%s\n", j.dump().c_str());
+    return;
+  }
+  std::printf("model %s, design %s, varying %s\n", model.name.c_str(), c.design.name.c_str(), sweep.key.name);
+  std::printf("%14s %9s %9s %12s", sweep.key.name, "d50_mm", "ep_mm", "imperfection");
+  for (const auto& cl : c.feed.classes)
+    std::printf(" %9s", (fmt(to_mm(cl.diameter), "%.3g") + "mm%").c_str());
+  std::printf("\n");
+  core::ScreenDesign d = c.design;
+  for (double v : sweep.values) {
+    sweep.key.set(d, v);
+    const auto p = predict(model, theta, c, d);
+    std::printf("%14s %9s %9s %12s", fmt(v, "%.6g").c_str(), fmt(to_mm(p.summary.d50)).c_str(),
+                fmt(to_mm(p.summary.ep)).c_str(), fmt(p.summary.imperfection).c_str());
+    for (const auto& cl : p.passing.classes)
+      std::printf(" %9s", fmt(100.0 * cl.fraction_passing, "%.2f").c_str());
+    std::printf("\n");
+  }
+}
+
+}  // namespace
+
+void add_predict_command(CLI::App& app) {
+  auto o = std::make_shared<PredictOptions>();
+  auto* c = app.add_subcommand("predict",
+                               "Predict passings of a design with a fitted or parameterised process model");
+  c->add_option("files", o->files, "FIT.json DESIGN.toml, or DESIGN.toml with --model")->required();
+  c->add_option("--model", o->model, "model name (sift fit --list-models), instead of a fit file");
+  // One value per --param, repeated: otherwise the vector option would swallow the case file after it.
+  c->add_option("--param", o->params, "NAME=VALUE (SI) overriding a parameter; repeatable")
+      ->allow_extra_args(false);
+  c->add_option("--vary", o->vary, "KEY=FROM:TO:N: sweep a case-file key over N values");
+  c->add_flag("--json", o->json, "print one JSON document");
+  c->callback([o] { run_predict(*o); });
+}
+
+}  // namespace sift::app

@@ -1,0 +1,46 @@
+#pragma once
+// What a fit is made of: per design, the geometry and feed that a model needs to predict, and the
+// observed counts that the binomial weights come from. A DEM run (run.h5) and a measured CSV both
+// become DesignData, so that calibration never needs the DEM.
+#include <string>
+#include <vector>
+
+#include "sift/core/feed.hpp"
+#include "sift/core/measured_csv.hpp"
+#include "sift/core/passing_result.hpp"
+#include "sift/core/screen_design.hpp"
+
+namespace sift::core {
+struct RunData;
+}
+
+namespace sift::calibration {
+
+/// Microscopic statistics of one class: attempts observed and how many passed (DEM only).
+struct AttemptPoint {
+  double diameter = 0;  // m
+  double attempts = 0;
+  double passes = 0;
+};
+
+struct DesignData {
+  std::string name;    // label in reports (design name, or the file's stem)
+  std::string source;  // the file it came from
+  core::ScreenDesign design;
+  core::Feed feed;
+  int segments = 1;              // deck segments of the along-deck observation and of the predictions
+  core::PassingResult observed;  // with counts; along_deck_fraction empty when not observed
+  std::vector<AttemptPoint> attempts;
+};
+
+DesignData from_measured(const core::MeasuredDesign& m, const std::string& source);
+DesignData from_run(const core::RunData& run, const std::string& source);
+
+/// Load every input: *.csv through core::read_measured_csv (several designs per file), anything else as a
+/// run file through core::read_run. Throws core::InputError for unreadable or malformed inputs.
+std::vector<DesignData> load_inputs(const std::vector<std::string>& paths);
+
+/// Only CSV inputs (no HDF5 needed): what tests and lab-only tools use.
+std::vector<DesignData> load_csv(const std::string& path);
+
+}  // namespace sift::calibration

@@ -1,0 +1,75 @@
+#pragma once
+// Calibration of a process model to passings (DEM runs or measured), jointly over several designs with
+// shared parameters: weighted least squares with binomial weights, NLopt global + local search, standard
+// errors and t intervals, R^2 / RMSE / AIC, and a leave-one-design-out check.
+#include <string>
+#include <vector>
+
+#include "sift/calibration/data_set.hpp"
+#include "sift/calibration/least_squares.hpp"
+#include "sift/process_models/registry.hpp"
+
+namespace sift::calibration {
+
+/// Which observations enter the objective. Each is a binomial proportion with its own weight.
+struct FitTerms {
+  bool overall = true;      // fraction passing per class
+  bool along_deck = false;  // passed fraction per deck segment per class (where observed)
+  bool p_attempt = false;   // DEM probability per attempt per class (where observed; needs a p law)
+};
+
+struct FitOptions {
+  FitTerms terms;
+  SolverOptions solver;
+  double confidence = 0.95;
+  bool leave_one_out = true;
+};
+
+struct ParameterEstimate {
+  process_models::ParameterDescriptor descriptor;
+  double value = 0, std_error = 0, ci_low = 0, ci_high = 0;
+};
+
+struct ClassComparison {
+  double diameter = 0;          // m
+  double observed_percent = 0;  // % passing
+  double predicted_percent = 0;
+};
+
+struct LeaveOneOut {
+  std::string design;
+  double rmse_percentage_points = 0;  // of % passing per class, held-out design predicted
+  std::vector<ClassComparison> classes;
+  std::vector<double> parameters;  // fitted without this design
+};
+
+struct FitResult {
+  std::string model;
+  std::vector<ParameterEstimate> parameters;
+  FitTerms terms;
+  double confidence = 0.95;
+  double chi2 = 0;   // weighted sum of squared residuals at the optimum
+  double r2 = 0;     // of fraction passing per class (all designs)
+  double rmse = 0;   // of fraction passing per class, 0..1
+  double aic = 0;    // n ln(chi2 / n) + 2 k
+  int n_points = 0;  // informative residuals (structural zeros, e.g. classes >= the aperture, left out)
+  int dof = 0;       // n_points - k
+  double residual_variance = 0;
+  bool identifiable = true;
+  int evaluations = 0;
+  std::string local_algorithm;
+  std::vector<LeaveOneOut> leave_one_out;            // empty with a single design
+  std::vector<std::vector<ClassComparison>> fitted;  // per design, the fit against its data
+};
+
+/// Fit `model` to all designs jointly. Throws core::InputError when the data cannot support the fit
+/// (fewer points than parameters, p_attempt requested for a model without a probability law, classes of
+/// the observation missing from the design's feed).
+FitResult fit_model(const process_models::ModelEntry& model, const std::vector<DesignData>& data,
+                    const FitOptions& options = {});
+
+/// Per-class comparison of a model with parameters theta against one design's overall passings.
+std::vector<ClassComparison> compare(const process_models::ModelEntry& model, std::span<const double> theta,
+                                     const DesignData& design);
+
+}  // namespace sift::calibration

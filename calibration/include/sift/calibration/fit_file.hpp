@@ -1,0 +1,37 @@
+#pragma once
+// fit.json: what `sift fit` leaves and `sift predict` reads. The document of `sift fit --json` plus the
+// data it was fitted to and the sift version, so that a fit can be audited and reproduced.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sift/calibration/data_set.hpp"
+#include "sift/calibration/fit.hpp"
+#include "sift/process_models/registry.hpp"
+
+namespace sift::calibration {
+
+/// Keys: model, parameters {name: {value, std_error, ci_low, ci_high, unit}}, r2, rmse (fraction),
+/// rmse_percentage_points, aic, n_points, dof, leave_one_out [{design, rmse_percentage_points, per_class}],
+/// plus terms, confidence, chi2, evaluations. Non-finite numbers are written as null.
+nlohmann::json fit_to_json(const FitResult& fit);
+
+/// fit_to_json plus sift_version and data (per design: source, geometry in mm, classes with counts).
+nlohmann::json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data);
+
+struct FittedModel {
+  std::string model;
+  std::vector<std::pair<std::string, double>> parameters;  // name -> value (SI)
+};
+
+/// Reads the model and parameter values of a fit.json; core::InputError naming the file and key otherwise.
+FittedModel parse_fit_json(const std::string& text, const std::string& origin);
+FittedModel read_fit_file(const std::string& path);
+
+/// The parameter vector of `model` in descriptor order from a fitted model (every parameter must be
+/// present and within bounds).
+std::vector<double> parameter_vector(const process_models::ModelEntry& model, const FittedModel& fitted,
+                                     const std::string& origin);
+
+}  // namespace sift::calibration

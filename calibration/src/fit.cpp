@@ -1,0 +1,267 @@
+#include "sift/calibration/fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sift/core/errors.hpp"
+
+namespace sift::calibration {
+namespace {
+
+using process_models::ModelEntry;
+
+/// Standard deviation of a binomial proportion with expected value mu out of n trials. The proportion
+/// is shrunk towards 1/2 by half a count (Jeffreys-type) so that a proportion at exactly 0 or 1 keeps a
+/// finite weight: an exact 0 of 10,000 is strong evidence, not infinite evidence.
+double binomial_sigma(double mu, double n) {
+  const double p = (mu * n + 0.5) / (n + 1.0);
+  return std::sqrt(p * (1.0 - p) / n);
+}
+
+enum class Kind { kOverall, kSegment, kAttempt };
+
+struct Observation {
+  std::size_t design;
+  Kind kind;
+  std::size_t cls;  // index into the design's feed classes (the prediction's classes)
+  std::size_t segment;
+  double observed;
+  double trials;  // particles fed (or attempts): the binomial n
+  double sigma;
+};
+
+/// Index of the feed class with diameter d (relative tolerance 1e-6: diameters come from mm in text).
+std::size_t feed_index(const DesignData& dd, double d) {
+  for (std::size_t i = 0; i < dd.feed.classes.size(); ++i)
+    if (std::abs(dd.feed.classes[i].diameter - d) <= 1e-6 * d) return i;
+  throw core::InputError("data " + dd.source + " (" + dd.name + ")", std::to_string(d * 1e3) + " mm",
+                         "a size class that is in the design's feed");
+}
+
+struct Problem {
+  const ModelEntry& model;
+  std::vector<const DesignData*> designs;
+  std::vector<Observation> obs;
+
+  Problem(const ModelEntry& m, std::vector<const DesignData*> ds, const FitTerms& terms)
+      : model(m), designs(std::move(ds)) {
+    for (std::size_t j = 0; j < designs.size(); ++j) {
+      const DesignData& dd = *designs[j];
+      for (const auto& c : dd.observed.classes) {
+        if (!(c.fed_count > 0)) continue;  // no counts, no weight
+        const std::size_t i = feed_index(dd, c.diameter);
+        if (terms.overall)
+          obs.push_back({j, Kind::kOverall, i, 0, c.fraction_passing, c.fed_count,
+                         binomial_sigma(c.fraction_passing, c.fed_count)});
+        if (terms.along_deck && c.along_deck_fraction.size() == static_cast<std::size_t>(dd.segments)) {
+          for (std::size_t s = 0; s < c.along_deck_fraction.size(); ++s) {
+            const double f = c.along_deck_fraction[s];
+            obs.push_back({j, Kind::kSegment, i, s, f, c.fed_count, binomial_sigma(f, c.fed_count)});
+          }
+        }
+      }
+      if (terms.p_attempt) {
+        for (const auto& a : dd.attempts) {
+          if (!(a.attempts > 0)) continue;
+          const double f = a.passes / a.attempts;
+          obs.push_back({j, Kind::kAttempt, feed_index(dd, a.diameter), 0, f, a.attempts,
+                         binomial_sigma(f, a.attempts)});
+        }
+      }
+    }
+  }
+
+  /// The model's value of every observation at theta.
+  void model_values(std::span<const double> theta, std::vector<double>& v) const {
+    v.resize(obs.size());
+    std::size_t next = 0;
+    for (std::size_t j = 0; j < designs.size(); ++j) {
+      const DesignData& dd = *designs[j];
+      // Observations are grouped by design, so one prediction serves all of a design's residuals.
+      if (next >= obs.size() || obs[next].design != j) continue;
+      const auto pred = model.predict(dd.design, dd.feed, theta, dd.segments);
+      for (; next < obs.size() && obs[next].design == j; ++next) {
+        const auto& o = obs[next];
+        switch (o.kind) {
+          case Kind::kOverall:
+            v[next] = pred.classes[o.cls].fraction_passing;
+            break;
+          case Kind::kSegment:
+            v[next] = pred.classes[o.cls].along_deck_fraction[o.segment];
+            break;
+          case Kind::kAttempt:
+            v[next] = model.probability(dd.design, dd.feed.classes[o.cls].diameter, theta);
+            break;
+        }
+      }
+    }
+  }
+
+  void residuals(std::span<const double> theta, std::vector<double>& r) const {
+    model_values(theta, r);
+    for (std::size_t i = 0; i < obs.size(); ++i) r[i] = (r[i] - obs[i].observed) / obs[i].sigma;
+  }
+
+  /// Binomial weights from the model's proportions at theta instead of the observed ones. Weights from
+  /// observed proportions (Neyman's chi-square) favour cells that happen to come out low, which biases
+  /// the fit wherever counts are small (the tail segments of the along-deck distribution); iterating
+  /// fits with weights from the previous fit converges to the binomial maximum-likelihood estimate.
+  void reweight(std::span<const double> theta) {
+    std::vector<double> v;
+    model_values(theta, v);
+    for (std::size_t i = 0; i < obs.size(); ++i)
+      obs[i].sigma = binomial_sigma(std::clamp(v[i], 0.0, 1.0), obs[i].trials);
+  }
+};
+
+/// Weighted least squares with iterated binomial weights: a first (global, unless told otherwise) fit with
+/// weights from the data, then local refits with weights from the model until the parameters settle.
+Solution solve_reweighted(Problem& problem, std::span<const Bound> bounds, std::span<const double> start,
+                          const SolverOptions& options) {
+  const ResidualFn rf = [&problem](std::span<const double> t, std::vector<double>& r) {
+    problem.residuals(t, r);
+  };
+  Solution sol = solve(bounds, rf, start, options);
+  SolverOptions local = options;
+  local.global = GlobalAlgorithm::kNone;
+  // Three to five reweightings reach a relative change of 1e-6 on these problems; 8 bounds the cost.
+  for (int it = 0; it < 8; ++it) {
+    problem.reweight(sol.theta);
+    Solution next = solve(bounds, rf, sol.theta, local);
+    next.evaluations += sol.evaluations;
+    double change = 0;
+    for (std::size_t k = 0; k < bounds.size(); ++k)
+      change = std::max(change, std::abs(next.theta[k] - sol.theta[k]) / (bounds[k].upper - bounds[k].lower));
+    sol = std::move(next);
+    if (change < 1e-7) break;
+  }
+  return sol;
+}
+
+std::vector<Bound> bounds_of(const ModelEntry& m) {
+  std::vector<Bound> b;
+  for (const auto& p : m.parameters) b.push_back({p.lower, p.upper, p.log_scale});
+  return b;
+}
+
+double rmse_pp(const std::vector<ClassComparison>& cc) {
+  double s = 0;
+  for (const auto& c : cc)
+    s += (c.predicted_percent - c.observed_percent) * (c.predicted_percent - c.observed_percent);
+  return cc.empty() ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(s / cc.size());
+}
+
+}  // namespace
+
+std::vector<ClassComparison> compare(const ModelEntry& model, std::span<const double> theta,
+                                     const DesignData& dd) {
+  const auto pred = model.predict(dd.design, dd.feed, theta, dd.segments);
+  std::vector<ClassComparison> out;
+  for (const auto& c : dd.observed.classes) {
+    if (!(c.fed_count > 0)) continue;
+    const std::size_t i = feed_index(dd, c.diameter);
+    out.push_back({c.diameter, 100.0 * c.fraction_passing, 100.0 * pred.classes[i].fraction_passing});
+  }
+  return out;
+}
+
+FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data, const FitOptions& options) {
+  if (data.empty()) throw core::InputError("inputs", "(none)", "at least one run file or CSV design");
+  if (options.terms.p_attempt && !model.probability)
+    throw core::InputError("--p-attempt", model.name, "a model with a probability per attempt (not kinetic)");
+  if (!options.terms.overall && !options.terms.along_deck && !options.terms.p_attempt)
+    throw core::InputError("fit terms", "(none)", "at least one of overall, along-deck, p-attempt");
+  std::vector<const DesignData*> all;
+  for (const auto& d : data) all.push_back(&d);
+  Problem problem(model, all, options.terms);
+  const std::size_t k = model.parameters.size();
+  if (problem.obs.size() <= k) {
+    throw core::InputError("data points", std::to_string(problem.obs.size()),
+                           "more than the " + std::to_string(k) + " parameters of " + model.name);
+  }
+  const auto bounds = bounds_of(model);
+  const ResidualFn rf = [&problem](std::span<const double> t, std::vector<double>& r) {
+    problem.residuals(t, r);
+  };
+  const auto start = model.defaults();
+  const Solution sol = solve_reweighted(problem, bounds, start, options.solver);
+  const Uncertainty unc = estimate_uncertainty(bounds, rf, sol.theta);
+
+  FitResult res;
+  res.model = model.name;
+  res.terms = options.terms;
+  res.confidence = options.confidence;
+  res.chi2 = sol.ssr;
+  res.n_points = unc.informative_points;
+  res.dof = unc.dof;
+  res.residual_variance = unc.residual_variance;
+  res.identifiable = unc.identifiable;
+  res.evaluations = sol.evaluations;
+  res.local_algorithm = sol.local_algorithm;
+  const double t = t_multiplier(options.confidence, unc.dof);
+  for (std::size_t j = 0; j < k; ++j) {
+    ParameterEstimate e;
+    e.descriptor = model.parameters[j];
+    e.value = sol.theta[j];
+    e.std_error = unc.std_error[j];
+    if (e.descriptor.log_scale) {
+      // A rate known to +-x % has an interval symmetric in ln(rate): it never crosses zero.
+      e.ci_low = e.value * std::exp(-t * unc.working_std_error[j]);
+      e.ci_high = e.value * std::exp(t * unc.working_std_error[j]);
+    } else {
+      e.ci_low = e.value - t * e.std_error;
+      e.ci_high = e.value + t * e.std_error;
+    }
+    res.parameters.push_back(e);
+  }
+  // R^2 and RMSE on fraction passing per class, the quantity a user compares, whatever the terms.
+  double ss_res = 0, sum = 0, sum2 = 0;
+  int n = 0;
+  for (const auto& dd : data) {
+    auto cc = compare(model, sol.theta, dd);
+    for (const auto& c : cc) {
+      const double o = c.observed_percent / 100.0, p = c.predicted_percent / 100.0;
+      ss_res += (p - o) * (p - o);
+      sum += o;
+      sum2 += o * o;
+      ++n;
+    }
+    res.fitted.push_back(std::move(cc));
+  }
+  const double ss_tot = sum2 - sum * sum / std::max(n, 1);
+  res.r2 = ss_tot > 0 ? 1.0 - ss_res / ss_tot : std::numeric_limits<double>::quiet_NaN();
+  res.rmse = n > 0 ? std::sqrt(ss_res / n) : std::numeric_limits<double>::quiet_NaN();
+  // Gaussian likelihood with the residual scale estimated (the same s^2 the covariance uses), so AIC
+  // compares models fitted to the same points.
+  const double np = static_cast<double>(res.n_points);
+  res.aic = np * std::log(std::max(res.chi2, 1e-300) / np) + 2.0 * static_cast<double>(k);
+
+  if (options.leave_one_out && data.size() >= 2) {
+    // Warm start from the joint optimum with the local polish only: dropping one design of several moves
+    // the optimum little, and a full global search per fold would multiply the cost by the design count.
+    SolverOptions local = options.solver;
+    local.global = GlobalAlgorithm::kNone;
+    for (std::size_t hold = 0; hold < data.size(); ++hold) {
+      std::vector<const DesignData*> rest;
+      for (std::size_t j = 0; j < data.size(); ++j)
+        if (j != hold) rest.push_back(&data[j]);
+      Problem sub(model, rest, options.terms);
+      LeaveOneOut loo;
+      loo.design = data[hold].name;
+      if (sub.obs.size() <= k) {
+        // Too few points left to refit: no honest out-of-sample figure exists for this design.
+        loo.rmse_percentage_points = std::numeric_limits<double>::quiet_NaN();
+        res.leave_one_out.push_back(std::move(loo));
+        continue;
+      }
+      loo.parameters = solve_reweighted(sub, bounds, sol.theta, local).theta;
+      loo.classes = compare(model, loo.parameters, data[hold]);
+      loo.rmse_percentage_points = rmse_pp(loo.classes);
+      res.leave_one_out.push_back(std::move(loo));
+    }
+  }
+  return res;
+}
+
+}  // namespace sift::calibration

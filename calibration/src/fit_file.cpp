@@ -1,0 +1,148 @@
+#include "sift/calibration/fit_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "sift/core/errors.hpp"
+#include "sift/core/units.hpp"
+
+namespace sift::calibration {
+namespace {
+
+using core::units::to_mm;
+using nlohmann::json;
+
+json number(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
+
+json per_class(const std::vector<ClassComparison>& cc) {
+  json a = json::array();
+  for (const auto& c : cc) {
+    a.push_back({{"diameter_mm", to_mm(c.diameter)},
+                 {"observed_percent", number(c.observed_percent)},
+                 {"predicted_percent", number(c.predicted_percent)},
+                 {"error_percentage_points", number(c.predicted_percent - c.observed_percent)}});
+  }
+  return a;
+}
+
+}  // namespace
+
+json fit_to_json(const FitResult& fit) {
+  json params = json::object();
+  for (const auto& p : fit.parameters) {
+    params[p.descriptor.name] = {{"value", number(p.value)},   {"std_error", number(p.std_error)},
+                                 {"ci_low", number(p.ci_low)}, {"ci_high", number(p.ci_high)},
+                                 {"unit", p.descriptor.unit},  {"lower", p.descriptor.lower},
+                                 {"upper", p.descriptor.upper}};
+  }
+  json terms = json::array();
+  if (fit.terms.overall) terms.push_back("overall");
+  if (fit.terms.along_deck) terms.push_back("along-deck");
+  if (fit.terms.p_attempt) terms.push_back("p-attempt");
+  json loo = json::array();
+  for (const auto& l : fit.leave_one_out) {
+    loo.push_back({{"design", l.design},
+                   {"rmse_percentage_points", number(l.rmse_percentage_points)},
+                   {"per_class", per_class(l.classes)}});
+  }
+  return {{"model", fit.model},
+          {"parameters", params},
+          {"parameter_order",
+           [&] {
+             json a = json::array();
+             for (const auto& p : fit.parameters) a.push_back(p.descriptor.name);
+             return a;
+           }()},
+          {"confidence", fit.confidence},
+          {"r2", number(fit.r2)},
+          {"rmse", number(fit.rmse)},
+          {"rmse_percentage_points", number(100.0 * fit.rmse)},
+          {"aic", number(fit.aic)},
+          {"chi2", number(fit.chi2)},
+          {"n_points", fit.n_points},
+          {"dof", fit.dof},
+          {"residual_variance", number(fit.residual_variance)},
+          {"identifiable", fit.identifiable},
+          {"terms", terms},
+          {"evaluations", fit.evaluations},
+          {"local_algorithm", fit.local_algorithm},
+          {"leave_one_out", loo}};
+}
+
+json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data) {
+  json j = fit_to_json(fit);
+  j["sift_version"] = SIFT_VERSION;
+  json designs = json::array();
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    const auto& d = data[k];
+    json classes = json::array();
+    for (const auto& c : d.observed.classes) {
+      json cj = {{"diameter_mm", to_mm(c.diameter)}, {"fed", c.fed_count}, {"passed", c.passed_count}};
+      if (!c.along_deck_fraction.empty()) cj["along_deck_fraction"] = c.along_deck_fraction;
+      classes.push_back(cj);
+    }
+    json dj = {{"design", d.name},
+               {"source", d.source},
+               {"aperture_x_mm", to_mm(d.design.aperture_x)},
+               {"aperture_y_mm", to_mm(d.design.aperture_y)},
+               {"bar_x_mm", to_mm(d.design.bar_x)},
+               {"bar_y_mm", to_mm(d.design.bar_y)},
+               {"length_mm", to_mm(d.design.length)},
+               {"segments", d.segments},
+               {"classes", classes}};
+    if (k < fit.fitted.size()) dj["fitted_per_class"] = per_class(fit.fitted[k]);
+    designs.push_back(dj);
+  }
+  j["data"] = designs;
+  return j;
+}
+
+FittedModel parse_fit_json(const std::string& text, const std::string& origin) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw core::InputError(origin, "(not JSON)", std::string("a fit.json written by sift fit: ") + e.what());
+  }
+  FittedModel f;
+  if (!j.is_object() || !j.contains("model") || !j["model"].is_string())
+    throw core::InputError(origin + ": model", "(missing)", "a model name string");
+  f.model = j["model"].get<std::string>();
+  if (!j.contains("parameters") || !j["parameters"].is_object())
+    throw core::InputError(origin + ": parameters", "(missing)", "an object name -> {value, ...}");
+  for (const auto& [name, p] : j["parameters"].items()) {
+    const json* v = p.is_object() && p.contains("value") ? &p["value"] : nullptr;
+    if (!v || !v->is_number())
+      throw core::InputError(origin + ": parameters." + name + ".value", v ? v->dump() : "(missing)",
+                             "a number");
+    f.parameters.emplace_back(name, v->get<double>());
+  }
+  return f;
+}
+
+FittedModel read_fit_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw core::InputError("fit file", path, "a readable fit.json");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_fit_json(ss.str(), path);
+}
+
+std::vector<double> parameter_vector(const process_models::ModelEntry& model, const FittedModel& fitted,
+                                     const std::string& origin) {
+  std::vector<double> v(model.parameters.size(), std::nan(""));
+  for (const auto& [name, value] : fitted.parameters)
+    v[model.parameter_index(name, origin + ": parameters")] = value;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (std::isnan(v[k]))
+      throw core::InputError(origin + ": parameters." + model.parameters[k].name, "(missing)",
+                             "a value for every parameter of " + model.name);
+  }
+  process_models::check_parameters(model.parameters, v);
+  return v;
+}
+
+}  // namespace sift::calibration

@@ -1,0 +1,221 @@
+#include "sift/calibration/least_squares.hpp"
+
+#include <gsl/gsl_cdf.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlopt.hpp>
+
+#include "sift/core/errors.hpp"
+
+namespace sift::calibration {
+namespace {
+
+double to_physical(const Bound& b, double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  if (b.log_scale) return std::exp(std::log(b.lower) + u * (std::log(b.upper) - std::log(b.lower)));
+  return b.lower + u * (b.upper - b.lower);
+}
+
+double to_scaled(const Bound& b, double x) {
+  x = std::clamp(x, b.lower, b.upper);
+  if (b.upper == b.lower) return 0.0;
+  if (b.log_scale) return (std::log(x) - std::log(b.lower)) / (std::log(b.upper) - std::log(b.lower));
+  return (x - b.lower) / (b.upper - b.lower);
+}
+
+/// The objective as NLopt sees it, remembering the best point seen: a local method that stops on a
+/// round-off error still leaves its best point, whatever exception NLopt raises.
+struct Objective {
+  std::span<const Bound> bounds;
+  const ResidualFn* residuals;
+  std::vector<double> theta, r;
+  std::vector<double> best_u;
+  double best = std::numeric_limits<double>::infinity();
+  int evaluations = 0;
+
+  double operator()(const std::vector<double>& u) {
+    ++evaluations;
+    for (std::size_t k = 0; k < u.size(); ++k) theta[k] = to_physical(bounds[k], u[k]);
+    (*residuals)(theta, r);
+    double s = 0;
+    for (double x : r) s += x * x;
+    if (!std::isfinite(s)) s = std::numeric_limits<double>::max();  // steer away, do not abort the search
+    if (s < best) {
+      best = s;
+      best_u = u;
+    }
+    return s;
+  }
+  static double call(const std::vector<double>& u, std::vector<double>& /*grad*/, void* self) {
+    return (*static_cast<Objective*>(self))(u);
+  }
+};
+
+bool run_local(nlopt::algorithm algorithm, Objective& obj, const SolverOptions& o) {
+  const unsigned n = static_cast<unsigned>(obj.bounds.size());
+  nlopt::opt local(algorithm, n);
+  local.set_lower_bounds(std::vector<double>(n, 0.0));
+  local.set_upper_bounds(std::vector<double>(n, 1.0));
+  local.set_min_objective(&Objective::call, &obj);
+  local.set_xtol_rel(o.local_xtol_rel);
+  local.set_ftol_rel(1e-14);
+  local.set_maxeval(o.local_max_evaluations);
+  // The initial trust region: a tenth of the box, so that a poor global point can still move far.
+  local.set_initial_step(0.1);
+  std::vector<double> u = obj.best_u;
+  double f = 0;
+  try {
+    const auto result = local.optimize(u, f);
+    return result > 0;
+  } catch (const nlopt::roundoff_limited&) {
+    return true;  // converged as far as round-off allows: obj.best_u holds the point
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::span<const double> start,
+               const SolverOptions& options) {
+  const std::size_t n = bounds.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& b = bounds[k];
+    if (!(b.upper > b.lower) || (b.log_scale && !(b.lower > 0)))
+      throw core::RuntimeFailure("least squares: parameter " + std::to_string(k) +
+                                 " has an empty or invalid box");
+  }
+  Objective obj{bounds, &residuals, std::vector<double>(n), {}, {}};
+  std::vector<double> u0(n);
+  for (std::size_t k = 0; k < n; ++k) u0[k] = to_scaled(bounds[k], start[k]);
+  Solution sol;
+  if (n == 0) {
+    obj(u0);
+    sol.ssr = obj.best;
+    sol.evaluations = 1;
+    return sol;
+  }
+  obj(u0);  // the start is always a candidate
+  if (options.global != GlobalAlgorithm::kNone) {
+    const int budget = std::max(50, options.global_evaluations_per_parameter * static_cast<int>(n));
+    nlopt::opt global(options.global == GlobalAlgorithm::kMlsl ? nlopt::GN_MLSL_LDS : nlopt::GN_DIRECT_L,
+                      static_cast<unsigned>(n));
+    global.set_lower_bounds(std::vector<double>(n, 0.0));
+    global.set_upper_bounds(std::vector<double>(n, 1.0));
+    global.set_min_objective(&Objective::call, &obj);
+    global.set_maxeval(budget);
+    if (options.global == GlobalAlgorithm::kMlsl) {
+      nlopt::opt inner(nlopt::LN_BOBYQA, static_cast<unsigned>(n));
+      inner.set_xtol_rel(1e-4);  // MLSL only needs basins; the polish below refines the best one
+      inner.set_maxeval(200);
+      global.set_local_optimizer(inner);
+    }
+    std::vector<double> u = u0;
+    double f = 0;
+    try {
+      global.optimize(u, f);
+    } catch (const std::exception&) {
+      // a global stage that stops early still leaves its best point in obj
+    }
+  }
+  // BOBYQA models the objective by a quadratic, which suits a sum of squares; it needs n >= 2 in NLopt
+  // and can fail on a degenerate model, so the simplex method SBPLX is the fallback.
+  const bool ok = n >= 2 && run_local(nlopt::LN_BOBYQA, obj, options);
+  sol.local_algorithm = "LN_BOBYQA";
+  if (!ok) {
+    run_local(nlopt::LN_SBPLX, obj, options);  // starts from the best point BOBYQA (or the global) left
+    sol.local_algorithm = "LN_SBPLX";
+  }
+  sol.theta.resize(n);
+  for (std::size_t k = 0; k < n; ++k) sol.theta[k] = to_physical(bounds[k], obj.best_u[k]);
+  sol.ssr = obj.best;
+  sol.evaluations = obj.evaluations;
+  return sol;
+}
+
+Uncertainty estimate_uncertainty(std::span<const Bound> bounds, const ResidualFn& residuals,
+                                 std::span<const double> theta) {
+  const std::size_t k = bounds.size();
+  std::vector<double> r0;
+  std::vector<double> t(theta.begin(), theta.end());
+  residuals(t, r0);
+  const std::size_t n = r0.size();
+  Uncertainty u;
+  double ssr = 0;
+  for (double x : r0) ssr += x * x;
+  u.std_error.assign(k, std::numeric_limits<double>::quiet_NaN());
+  u.working_std_error = u.std_error;
+  u.covariance.assign(k * k, std::numeric_limits<double>::quiet_NaN());
+  u.informative_points = static_cast<int>(n);
+  if (k == 0) {
+    u.dof = static_cast<int>(n);
+    u.residual_variance = n > 0 ? ssr / n : std::numeric_limits<double>::quiet_NaN();
+    return u;
+  }
+  Eigen::MatrixXd jac(n, k);
+  std::vector<double> rp, rm;
+  for (std::size_t j = 0; j < k; ++j) {
+    // Step on the scaled parameter: 1e-5 of the box balances truncation (residuals are smooth on that
+    // scale) against round-off in residuals of order 1.
+    const double uc = to_scaled(bounds[j], theta[j]);
+    const double h = 1e-5;
+    std::vector<double> tp = t, tm = t;
+    if (uc + h <= 1.0) tp[j] = to_physical(bounds[j], uc + h);
+    if (uc - h >= 0.0) tm[j] = to_physical(bounds[j], uc - h);
+    residuals(tp, rp);
+    residuals(tm, rm);
+    // Differentiate with respect to the working coordinate (ln theta for log-scaled parameters), in which
+    // the residuals are closer to linear and the intervals closer to their nominal coverage.
+    const double dx = bounds[j].log_scale ? std::log(tp[j] / tm[j]) : tp[j] - tm[j];
+    for (std::size_t i = 0; i < n; ++i)
+      jac(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = (rp[i] - rm[i]) / dx;
+  }
+  // A residual that is exactly zero and does not move with any parameter (a class too coarse for the
+  // aperture, which every model passes at exactly 0, observed at 0) carries no information: counting it
+  // would inflate the degrees of freedom and shrink s^2 and the intervals.
+  int informative = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool moves = r0[i] != 0.0;
+    for (std::size_t j = 0; j < k && !moves; ++j)
+      moves = jac(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) != 0.0;
+    informative += moves ? 1 : 0;
+  }
+  u.informative_points = informative;
+  u.dof = informative - static_cast<int>(k);
+  u.residual_variance = u.dof > 0 ? ssr / u.dof : std::numeric_limits<double>::quiet_NaN();
+  if (u.dof <= 0) {
+    u.identifiable = false;
+    return u;
+  }
+  const Eigen::MatrixXd jtj = jac.transpose() * jac;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
+  const auto& ev = eig.eigenvalues();
+  // Condition limit 1e-12: beyond it the inverse is dominated by finite-difference noise in J.
+  if (!(ev.minCoeff() > 1e-12 * ev.maxCoeff()) || !(ev.maxCoeff() > 0)) {
+    u.identifiable = false;
+    return u;
+  }
+  const Eigen::MatrixXd cov = eig.eigenvectors() * ev.cwiseInverse().asDiagonal() *
+                              eig.eigenvectors().transpose() * u.residual_variance;
+  for (std::size_t a = 0; a < k; ++a) {
+    // Physical covariance by the delta method: d theta = theta d(ln theta) for log-scaled parameters.
+    const double ga = bounds[a].log_scale ? theta[a] : 1.0;
+    for (std::size_t b = 0; b < k; ++b) {
+      const double gb = bounds[b].log_scale ? theta[b] : 1.0;
+      u.covariance[a * k + b] = ga * gb * cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+    }
+    u.working_std_error[a] = std::sqrt(cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)));
+    u.std_error[a] = ga * u.working_std_error[a];
+  }
+  return u;
+}
+
+double t_multiplier(double confidence, int dof) {
+  if (dof <= 0 || !(confidence > 0 && confidence < 1)) return std::numeric_limits<double>::quiet_NaN();
+  return gsl_cdf_tdist_Pinv(0.5 + 0.5 * confidence, dof);
+}
+
+}  // namespace sift::calibration

@@ -1,0 +1,39 @@
+// Kept apart from data_set.cpp: this is the only object that needs core::read_run (and so HDF5), and a
+// static library pulls it into a program only when the program loads run files.
+#include <filesystem>
+
+#include "sift/calibration/data_set.hpp"
+#include "sift/core/run_file.hpp"
+
+namespace sift::calibration {
+
+DesignData from_run(const core::RunData& run, const std::string& source) {
+  DesignData d;
+  d.design = run.config.design;
+  d.name = d.design.name.empty() ? std::filesystem::path(source).stem().string() : d.design.name;
+  d.design.name = d.name;
+  d.source = source;
+  d.feed = run.config.feed;
+  d.segments = std::max(1, run.config.run.segments);
+  d.observed = run.passing;
+  d.observed.design = d.design;
+  for (const auto& a : run.attempts)
+    d.attempts.push_back({a.diameter, static_cast<double>(a.attempts), static_cast<double>(a.passes)});
+  return d;
+}
+
+std::vector<DesignData> load_inputs(const std::vector<std::string>& paths) {
+  std::vector<DesignData> out;
+  for (const auto& path : paths) {
+    const auto ext = std::filesystem::path(path).extension().string();
+    if (ext == ".csv" || ext == ".CSV") {
+      auto part = load_csv(path);
+      out.insert(out.end(), part.begin(), part.end());
+    } else {
+      out.push_back(from_run(core::read_run(path), path));
+    }
+  }
+  return out;
+}
+
+}  // namespace sift::calibration

@@ -1,0 +1,65 @@
+#pragma once
+// The attempt recorder (DESIGN.md §3): an attempt is one approach of a particle to the deck. It begins
+// when the particle's lowest point reaches the deck's top plane (deck frame) and ends when the particle
+// passes (success) or rises more than a small gap above the top plane (failure). A particle that stays on
+// the deck and slides makes one attempt per hole it crosses: entering the column of a new hole while
+// still in contact closes the attempt as a failure and opens the next.
+//
+// The same tracker serves the full screen simulation and the single-particle passage probe, so both
+// count attempts the same way. State is per particle id (ids are dense, from 0).
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "sift/core/events.hpp"
+#include "sift/core/vec3.hpp"
+
+namespace sift::dem {
+
+using core::AttemptEvent;
+using core::Vec3;
+
+class AttemptTracker {
+ public:
+  /// gap_fraction: the separation gap as a fraction of the particle diameter.
+  explicit AttemptTracker(double gap_fraction = 0.1) : gap_fraction_(gap_fraction) {}
+
+  /// Observes one particle after a step. x: centre in the deck frame (top face z = 0); v: velocity
+  /// relative to the deck; hole: the hole whose column contains the centre (-1 over solid plate).
+  /// Attempts that end are appended to `done`.
+  void observe(double time, std::uint64_t id, std::int32_t size_class, const Vec3& x, const Vec3& v,
+               double radius, std::int64_t hole, std::vector<AttemptEvent>& done);
+
+  /// The particle passed through the deck: its open attempt (or a new one, if it fell through without
+  /// ever being seen at the top plane) ends as a pass. Returns the number of attempts it made.
+  std::int32_t passed(double time, std::uint64_t id, std::vector<AttemptEvent>& done);
+  /// The particle left otherwise (oversize): an open attempt ends as a failure. Returns attempts made.
+  std::int32_t left(std::uint64_t id, std::vector<AttemptEvent>& done);
+  /// Attempts still open (end of run): appended with outcome kOpen.
+  void flush_open(std::vector<AttemptEvent>& done) const;
+
+  std::int32_t attempts(std::uint64_t id) const { return id < state_.size() ? state_[id].attempts : 0; }
+  bool in_attempt(std::uint64_t id) const { return id < state_.size() && state_[id].open; }
+
+  /// Checkpoint support: the whole state as plain rows.
+  struct State {
+    AttemptEvent current;  // the open attempt (valid when open)
+    std::int64_t hole = -1;
+    std::int32_t attempts = 0;
+    std::uint8_t open = 0;
+  };
+  std::span<const State> state() const { return state_; }
+  void restore(std::span<const State> s) { state_.assign(s.begin(), s.end()); }
+
+ private:
+  State& at(std::uint64_t id) {
+    if (id >= state_.size()) state_.resize(id + 1);
+    return state_[id];
+  }
+  void open(State& s, double time, std::uint64_t id, std::int32_t size_class, const Vec3& x, const Vec3& v,
+            std::int64_t hole);
+  double gap_fraction_;
+  std::vector<State> state_;
+};
+
+}  // namespace sift::dem

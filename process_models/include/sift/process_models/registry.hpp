@@ -1,0 +1,40 @@
+#pragma once
+// The list of models the command line knows, built on demand (no global state). Names are systematic:
+//   <probability law>-<attempts law> for the Whiten & White structure, probability laws
+//     geometric | exponent | approach-angle | shape, attempts laws constant | depth
+//     (e.g. geometric-constant, shape-depth);
+//   ferrara-preti and subasinghe-kelly for the kinetic models.
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "sift/core/feed.hpp"
+#include "sift/core/passing_result.hpp"
+#include "sift/core/screen_design.hpp"
+#include "sift/process_models/parameter.hpp"
+
+namespace sift::process_models {
+
+using PredictFn = core::PassingResult (*)(const core::ScreenDesign&, const core::Feed&,
+                                          std::span<const double>, int segments);
+using ProbabilityFn = double (*)(const core::ScreenDesign&, double diameter, std::span<const double>);
+
+struct ModelEntry {
+  std::string name;
+  std::string description;
+  std::vector<ParameterDescriptor> parameters;
+  PredictFn predict = nullptr;
+  ProbabilityFn probability = nullptr;  // p per attempt from the same parameters; null for kinetic models
+
+  std::vector<double> defaults() const { return default_values(parameters); }
+  /// Index of a parameter by name; throws core::InputError naming `field` when there is none.
+  std::size_t parameter_index(std::string_view parameter, const std::string& field) const;
+};
+
+std::vector<ModelEntry> model_registry();
+
+/// The entry called `name`; throws core::InputError("--model", name, <the list of names>) otherwise.
+ModelEntry find_model(std::string_view name);
+
+}  // namespace sift::process_models

@@ -1,0 +1,68 @@
+#include "sift/process_models/registry.hpp"
+
+#include "sift/core/errors.hpp"
+#include "sift/process_models/screen_models.hpp"
+
+namespace sift::process_models {
+namespace {
+
+template <class Model>
+ModelEntry whiten_white_entry(std::string description) {
+  return {Model::name(), std::move(description), Model::parameters(), &Model::predict, &Model::probability};
+}
+
+template <class Model>
+ModelEntry kinetic_entry(std::string description) {
+  return {Model::name(), std::move(description), Model::parameters(), &Model::predict, nullptr};
+}
+
+}  // namespace
+
+std::size_t ModelEntry::parameter_index(std::string_view parameter, const std::string& field) const {
+  std::string names;
+  for (std::size_t k = 0; k < parameters.size(); ++k) {
+    if (parameters[k].name == parameter) return k;
+    names += (k ? ", " : "") + parameters[k].name;
+  }
+  throw core::InputError(field, std::string(parameter),
+                         "a parameter of " + name + (names.empty() ? " (it has none)" : ": " + names));
+}
+
+std::vector<ModelEntry> model_registry() {
+  using WwGeoConst = WhitenWhite<GeometricProbability, ConstantAttempts>;
+  using WwGeoDepth = WhitenWhite<GeometricProbability, DepthAttempts>;
+  using WwExpConst = WhitenWhite<ExponentProbability, ConstantAttempts>;
+  using WwExpDepth = WhitenWhite<ExponentProbability, DepthAttempts>;
+  using WwAngConst = WhitenWhite<ApproachAngleProbability, ConstantAttempts>;
+  using WwAngDepth = WhitenWhite<ApproachAngleProbability, DepthAttempts>;
+  using WwShpConst = WhitenWhite<ShapeProbability, ConstantAttempts>;
+  using WwShpDepth = WhitenWhite<ShapeProbability, DepthAttempts>;
+  const std::string ww = "Whiten & White: P = 1 - (1 - p)^n; ";
+  return {
+      whiten_white_entry<WwGeoConst>(ww + "geometric (Gaudin) p, constant attempts per metre"),
+      whiten_white_entry<WwGeoDepth>(ww + "geometric (Gaudin) p, attempts falling with bed depth"),
+      whiten_white_entry<WwExpConst>(ww + "geometric p with a fitted exponent, constant attempts per metre"),
+      whiten_white_entry<WwExpDepth>(ww +
+                                     "geometric p with a fitted exponent, attempts falling with bed depth"),
+      whiten_white_entry<WwAngConst>(ww + "aperture foreshortened by the approach angle, constant attempts"),
+      whiten_white_entry<WwAngDepth>(ww + "aperture foreshortened by the approach angle, depth attempts"),
+      whiten_white_entry<WwShpConst>(ww + "exponent depending on a_y/a_x (orientation to the flow), constant "
+                                          "attempts"),
+      whiten_white_entry<WwShpDepth>(ww + "exponent depending on a_y/a_x (orientation to the flow), depth "
+                                          "attempts"),
+      kinetic_entry<FerraraPreti>("Ferrara-Preti first-order kinetics, crowded and separated bed regimes"),
+      kinetic_entry<SubasingheKelly>("Subasinghe-Kelly: stratification through the bed, then passage"),
+  };
+}
+
+ModelEntry find_model(std::string_view name) {
+  auto models = model_registry();
+  std::string names;
+  for (auto& m : models) {
+    if (m.name == name) return std::move(m);
+    names += (names.empty() ? "" : ", ") + m.name;
+  }
+  throw core::InputError("--model", std::string(name), "one of " + names);
+}
+
+}  // namespace sift::process_models

@@ -1,0 +1,193 @@
+// `sift fit` and `sift predict` as a user runs them: JSON keys, fit.json round trip, sweeps, exit codes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "synthetic.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct CliRun {
+  int status;
+  std::string out, err;
+};
+
+class FitCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("sift_fit_cli_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    // Lab-style CSV from the shape-constant law with binomial noise: 7 designs x 8 classes.
+    const auto model = sift::process_models::find_model("shape-constant");
+    const auto data =
+        sift::testing::synthesize(model, {1.4, 0.6, 140.0}, sift::testing::shape_series(), 2000, 10, 3);
+    std::ofstream csv(dir_ / "lab.csv");
+    csv << "design,aperture_x_mm,aperture_y_mm,bar_x_mm,bar_y_mm,length_mm,diameter_mm,segment,fed,passed\n";
+    csv.precision(12);
+    for (const auto& d : data) {
+      for (const auto& c : d.observed.classes) {
+        csv << d.name << "," << d.design.aperture_x * 1e3 << "," << d.design.aperture_y * 1e3 << ","
+            << d.design.bar_x * 1e3 << "," << d.design.bar_y * 1e3 << "," << d.design.length * 1e3 << ","
+            << c.diameter * 1e3 << ",," << c.fed_count << "," << c.passed_count << "\n";
+      }
+    }
+    std::ofstream toml(dir_ / "design.toml");
+    toml << R"([deck]
+name = "slot"
+aperture_x_mm = 3.5
+aperture_y_mm = 7.0
+bar_x_mm = 3.0
+bar_y_mm = 6.0
+length_mm = 600
+width_mm = 65
+thickness_mm = 1.0
+incline_deg = 15
+[vibration]
+amplitude_mm = 1.0
+frequency_hz = 20
+angle_deg = 90
+[material]
+density_kg_m3 = 2500
+young_pa = 1e7
+poisson = 0.29
+sliding_friction = 0.3
+rolling_friction = 0.002
+damping_s = 1e-5
+[deck_contact]
+sliding_friction = 0.3
+rolling_friction = 0.002
+damping_s = 1e-5
+[feed]
+rate_kg_s = 0.1
+diameters_mm = [1.0, 1.5, 2.0, 2.5, 3.0, 3.25, 3.5, 4.0]
+mass_fractions = [0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125]
+[run]
+end_time_s = 1.0
+segments = 6
+)";
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static CliRun run_sift(const std::string& args) {
+    const auto out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string("\"") + SIFT_BINARY + "\" " + args + " > \"" + out.string() +
+                            "\" 2> \"" + err.string() + "\"";
+    const int raw = std::system(cmd.c_str());
+    auto slurp = [](const fs::path& p) {
+      std::ifstream in(p);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      return ss.str();
+    };
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+  }
+  static std::string path(const std::string& name) { return "\"" + (dir_ / name).string() + "\""; }
+
+  static fs::path dir_;
+};
+fs::path FitCli::dir_;
+
+}  // namespace
+
+TEST_F(FitCli, ListModels) {
+  const auto r = run_sift("fit --list-models --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = json::parse(r.out);
+  ASSERT_TRUE(j["models"].is_array());
+  bool found = false;
+  for (const auto& m : j["models"]) {
+    EXPECT_TRUE(m.contains("name") && m.contains("description") && m["parameters"].is_array());
+    for (const auto& p : m["parameters"])
+      for (const char* k : {"name", "unit", "lower", "upper", "default"}) EXPECT_TRUE(p.contains(k)) << k;
+    found = found || m["name"] == "shape-depth";
+  }
+  EXPECT_TRUE(found);
+}
+
+TEST_F(FitCli, FitThenPredict) {
+  const auto r = run_sift("fit " + path("lab.csv") + " --model shape-constant --json -o " + path("fit.json"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = json::parse(r.out);
+  EXPECT_EQ(j["model"], "shape-constant");
+  for (const char* k : {"r2", "rmse", "aic", "n_points", "leave_one_out", "parameters"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  ASSERT_TRUE(j["parameters"].contains("shape_sensitivity"));
+  for (const char* k : {"value", "std_error", "ci_low", "ci_high", "unit"})
+    EXPECT_TRUE(j["parameters"]["shape_sensitivity"].contains(k)) << k;
+  // The truth (0.6) inside a generous interval: this seed's draw is within its 95 % interval, and the
+  // assertion is about the wiring, the coverage itself is tested in test_fit_recovery.
+  const auto& s = j["parameters"]["shape_sensitivity"];
+  EXPECT_LT(s["ci_low"].get<double>(), 0.6);
+  EXPECT_GT(s["ci_high"].get<double>(), 0.6);
+  ASSERT_EQ(j["leave_one_out"].size(), 7u);
+  EXPECT_TRUE(j["leave_one_out"][0].contains("rmse_percentage_points"));
+  EXPECT_EQ(j["leave_one_out"][0]["per_class"].size(), 8u);
+
+  std::ifstream in(fs::path(dir_ / "fit.json"));
+  const auto file = json::parse(in);
+  EXPECT_EQ(file["sift_version"], SIFT_VERSION);
+  EXPECT_EQ(file["data"].size(), 7u);
+
+  const auto p = run_sift("predict " + path("fit.json") + " " + path("design.toml") + " --json");
+  ASSERT_EQ(p.status, 0) << p.err;
+  const auto pj = json::parse(p.out);
+  ASSERT_EQ(pj["classes"].size(), 8u);
+  for (const char* k : {"diameter_mm", "percent_passing", "along_deck_fraction"})
+    EXPECT_TRUE(pj["classes"][0].contains(k)) << k;
+  EXPECT_EQ(pj["classes"][0]["along_deck_fraction"].size(), 6u);  // run.segments of the case
+  for (const char* k : {"d50_mm", "ep_mm", "imperfection"}) EXPECT_TRUE(pj[k].is_number()) << k;
+  // The slot passes 2 mm particles at the fitted law, and nothing of 3.5 mm.
+  EXPECT_GT(pj["classes"][2]["percent_passing"].get<double>(), 50.0);
+  EXPECT_EQ(pj["classes"][6]["percent_passing"].get<double>(), 0.0);
+}
+
+TEST_F(FitCli, PredictSweep) {
+  const auto r = run_sift("predict --model exponent-constant --param exponent=1.5 " + path("design.toml") +
+                          " --vary aperture_y_mm=3.5:10:5 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = json::parse(r.out);
+  ASSERT_EQ(j["sweep"].size(), 5u);
+  EXPECT_DOUBLE_EQ(j["sweep"][0]["value"].get<double>(), 3.5);
+  EXPECT_DOUBLE_EQ(j["sweep"][4]["value"].get<double>(), 10.0);
+  EXPECT_EQ(j["parameters"]["exponent"], 1.5);
+  // A longer slot (same bars) passes more of the 3 mm class.
+  EXPECT_GT(j["sweep"][4]["classes"][4]["percent_passing"].get<double>(),
+            j["sweep"][0]["classes"][4]["percent_passing"].get<double>());
+  EXPECT_TRUE(j["sweep"][0].contains("d50_mm"));
+}
+
+TEST_F(FitCli, BadInputExitsTwoAndNamesTheField) {
+  auto r =
+      run_sift("predict --model exponent-constant " + path("design.toml") + " --vary aperture_z_mm=1:2:3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("aperture_z_mm"), std::string::npos) << r.err;
+  r = run_sift("predict --model exponent-constant " + path("design.toml") + " --vary aperture_x_mm=-1:2:3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("aperture_x_mm"), std::string::npos) << r.err;
+  r = run_sift("predict --model exponent-constant --param exponent=99 " + path("design.toml"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("exponent"), std::string::npos) << r.err;
+  r = run_sift("fit " + path("lab.csv") + " --model no-such-model");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--model"), std::string::npos) << r.err;
+  {
+    std::ofstream bad(dir_ / "bad.csv");
+    bad << "design,aperture_x_mm,aperture_y_mm,bar_x_mm,bar_y_mm,length_mm,diameter_mm,segment,fed,passed\n"
+        << "sq,3.5,3.5,3,3,600,2.0,,100,50\n"
+        << "sq,3.5,3.5,3,3,600,two,,100,50\n";
+  }
+  r = run_sift("fit " + path("bad.csv") + " --model exponent-constant -o " + path("never.json"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("bad.csv:3:diameter_mm (column 7)"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "never.json"));
+}
