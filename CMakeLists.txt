@@ -36,7 +36,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(dem)
-foreach(lib process_models calibration)
+foreach(lib process_models calibration report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
     add_subdirectory(${lib})
   endif()

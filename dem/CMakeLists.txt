@@ -4,7 +4,9 @@ add_library(sift_dem
   src/engine.cpp
   src/impact.cpp
   src/neighbor_list.cpp
+  src/passage_probe.cpp
   src/perforated_deck.cpp
+  src/screen_simulation.cpp
 )
 target_include_directories(sift_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_dem PUBLIC sift_core)

@@ -86,6 +86,7 @@ void add_bench_command(CLI::App& app) {
   c->add_option("--deck", f->deck, "flat or apertures")->check(CLI::IsMember({"flat", "apertures"}));
   c->add_option("--settle-s", f->o.settle_time, "settling time before vibration (s)");
   c->add_option("--warm-s", f->o.warm_time, "vibration warm-up before timing (s)");
+  c->add_option("--state-file", f->o.state_file, "reuse (or store) the settled, warmed bed in this file");
   c->add_flag("--json", f->json, "print one JSON document");
   c->callback([f] { run(*f); });
 }

@@ -7,9 +7,12 @@ namespace sift::app {
 
 void add_contact_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_simulate_command(CLI::App& app);
 void add_attempts_command(CLI::App& app);
 void add_fit_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
+void add_report_command(CLI::App& app);
+void add_passage_command(CLI::App& app);
 
 
 

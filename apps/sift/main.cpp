@@ -12,9 +12,12 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", SIFT_VERSION);
   sift::app::add_contact_command(app);
   sift::app::add_bench_command(app);
+  sift::app::add_simulate_command(app);
   sift::app::add_attempts_command(app);
   sift::app::add_fit_command(app);
   sift::app::add_predict_command(app);
+  sift::app::add_report_command(app);
+  sift::app::add_passage_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

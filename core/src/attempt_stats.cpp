@@ -189,9 +189,15 @@ PassingResult compute_passing(const ScreenDesign& design, std::span<const double
 }
 
 double mass_balance_error_kg(std::span<const ClassSummary> summary) {
+  // All spheres of a class have one mass, so the balance is kept in counts (integers: exact) and
+  // weighed with the class's particle mass. Subtracting the float masses instead would report the
+  // rounding of count x mass (~1e-20 kg) as an imbalance.
   double e = 0;
-  for (const auto& s : summary)
-    e += std::abs(s.fed_mass_kg - s.undersize_mass_kg - s.oversize_mass_kg - s.on_deck_mass_kg);
+  for (const auto& s : summary) {
+    const std::int64_t missing = s.fed_count - s.undersize_count - s.oversize_count - s.on_deck_count;
+    const double particle_mass = s.fed_count > 0 ? s.fed_mass_kg / static_cast<double>(s.fed_count) : 0.0;
+    e += std::abs(static_cast<double>(missing)) * particle_mass;
+  }
   return e;
 }
 

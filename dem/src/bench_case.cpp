@@ -4,11 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <random>
 
 #include "sift/core/units.hpp"
 #include "sift/dem/engine.hpp"
 #include "sift/dem/impact.hpp"
+#include "sift/dem/state_io.hpp"
 
 namespace sift::dem {
 
@@ -72,12 +75,37 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
         std::fprintf(stderr, "\rbench: %s %.3f s  ", phase, static_cast<double>(s) * e.config().time_step);
     }
   };
-  run_for(o.settle_time, "settle");
-  e.set_gravity({0, core::units::kGravity * std::sin(core::units::from_deg(15.0)),
-                 -core::units::kGravity * std::cos(core::units::from_deg(15.0))});
-  e.set_clock(0.0, e.step_count());
-  e.set_motion({1e-3, 20.0, core::units::from_deg(90.0)});
-  run_for(o.warm_time, "warm-up");
+  // The settled, warmed bed depends only on these: a stored one is reused when they match.
+  const std::string key = "sift-bench-v1 " + std::to_string(o.particles) + " " + std::to_string(o.apertures) + " " +
+                          std::to_string(o.settle_time) + " " + std::to_string(o.warm_time) + " " +
+                          std::to_string(o.settle_step);
+  bool loaded = false;
+  if (!o.state_file.empty()) {
+    std::ifstream in(o.state_file, std::ios::binary);
+    if (in) {
+      std::vector<char> raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      StateReader r(std::as_bytes(std::span<const char>(raw)));
+      if (r.get_string() == key) {
+        e.load(r);
+        loaded = true;
+      }
+    }
+  }
+  if (!loaded) {
+    run_for(o.settle_time, "settle");
+    e.set_gravity({0, core::units::kGravity * std::sin(core::units::from_deg(15.0)),
+                   -core::units::kGravity * std::cos(core::units::from_deg(15.0))});
+    e.set_clock(0.0, e.step_count());
+    e.set_motion({1e-3, 20.0, core::units::from_deg(90.0)});
+    run_for(o.warm_time, "warm-up");
+    if (!o.state_file.empty()) {
+      StateWriter w;
+      w.put_string(key);
+      e.save(w);
+      std::ofstream out(o.state_file, std::ios::binary);
+      out.write(reinterpret_cast<const char*>(w.bytes().data()), static_cast<std::streamsize>(w.bytes().size()));
+    }
+  }
   e.set_time_step(o.time_step);
   e.run(static_cast<std::int64_t>(o.untimed_steps));
   const auto t1 = clock::now();

@@ -4,6 +4,7 @@
 #include <unordered_map>
 
 #include "sift/core/errors.hpp"
+#include "sift/dem/state_io.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -270,6 +271,33 @@ void Engine::restore_pair_histories(std::span<const PairHistory> h) {
     }
   }
   forces_valid_ = false;
+}
+
+void Engine::save(StateWriter& out) {
+  rebuild();  // both the saving run and the restored one continue from this exact list
+  out.put(time_);
+  out.put(steps_);
+  out.put(config_.time_step);
+  out.put(config_.gravity);
+  out.put(config_.motion);
+  out.put(forces_valid_);
+  particles_.for_each_array([&](auto& a) { out.put_vector(a); });
+  out.put_vector(pair_histories());
+}
+
+void Engine::load(StateReader& in) {
+  time_ = in.get<double>();
+  steps_ = in.get<std::int64_t>();
+  config_.time_step = in.get<double>();
+  config_.gravity = in.get<Vec3>();
+  config_.motion = in.get<DeckMotion>();
+  const bool valid = in.get<bool>();
+  particles_.for_each_array([&](auto& a) { a = in.get_vector<typename std::decay_t<decltype(a)>::value_type>(); });
+  dead_.assign(particles_.size(), 0);
+  dead_count_ = 0;
+  rebuild();  // the saved slots are already in cell order: this reproduces the saved list exactly
+  restore_pair_histories(in.get_vector<PairHistory>());
+  forces_valid_ = valid;  // the saved loads are those of the saved positions
 }
 
 std::size_t Engine::memory_bytes() const {

@@ -224,15 +224,16 @@ TEST(Passing, ClassWithoutFeedPassesNothingAndSegmentsMustBePositive) {
 }
 
 TEST(MassBalance, SumsAbsoluteClassErrors) {
-  std::vector<ClassSummary> s(2);
-  s[0].fed_mass_kg = 1.0;
-  s[0].undersize_mass_kg = 0.5;
-  s[0].oversize_mass_kg = 0.25;
-  s[0].on_deck_mass_kg = 0.25;  // balanced
-  s[1].fed_mass_kg = 1.0;
-  s[1].undersize_mass_kg = 0.75;
-  s[1].oversize_mass_kg = 0.5;  // 0.25 kg too much out: the sign must not cancel class 0
-  EXPECT_DOUBLE_EQ(mass_balance_error_kg(s), 0.25);
+  // Counts balance exactly (integers); the error weighs a count imbalance with the class's particle mass.
+  std::vector<ClassSummary> s(3);
+  s[0] = {1e-3, 4, 2, 1, 1, 0.4, 0.2, 0.1, 0.1};  // balanced
+  s[1] = {2e-3, 4, 3, 2, 0, 1.0, 0.75, 0.5, 0.0};  // one 0.25 kg particle too many out: must not cancel
+  s[2] = {3e-3, 3, 1, 1, 0, 3.0, 1.0, 1.0, 0.0};   // one 1 kg particle missing
+  EXPECT_DOUBLE_EQ(mass_balance_error_kg(s), 1.25);
+  // Masses that are count x mass in floating point do not count as an imbalance.
+  const double m = 4.1887902047863905e-6;
+  std::vector<ClassSummary> f = {{2e-3, 7, 3, 2, 2, 7 * m, 3 * m, 2 * m, 2 * m}};
+  EXPECT_EQ(mass_balance_error_kg(f), 0.0);
 }
 
 TEST(AttemptStats, EventOfUnknownClassIsAnInputError) {

@@ -164,11 +164,11 @@ std::vector<ClassSummary> summary() {
     c.fed_count = 100 + k;
     c.undersize_count = 50;
     c.oversize_count = 40;
-    c.on_deck_count = 10 + k;
-    c.fed_mass_kg = 1.0;
+    c.on_deck_count = 10 + k - (k == 2 ? 2 : 0);  // class 2 has lost two particles
+    c.fed_mass_kg = 0.01 * static_cast<double>(c.fed_count);  // 10 g per particle
     c.undersize_mass_kg = 0.5;
     c.oversize_mass_kg = 0.4;
-    c.on_deck_mass_kg = k == 2 ? 0.125 : 0.1;  // class 2 is 0.025 kg off balance
+    c.on_deck_mass_kg = k == 2 ? 0.125 : 0.1;
   }
   return s;
 }
@@ -344,7 +344,7 @@ TEST_F(RunFileTest, RoundTripOfEveryTableAndSnapshot) {
   ASSERT_EQ(r.summary.size(), 3u);
   EXPECT_EQ(r.summary[1].fed_count, 101);
   EXPECT_EQ(r.summary[2].on_deck_mass_kg, 0.125);
-  EXPECT_NEAR(r.mass_balance_error_kg, 0.025, 1e-15);               // 1 - 0.5 - 0.4 - 0.125, a few ulps
+  EXPECT_NEAR(r.mass_balance_error_kg, 0.02, 1e-15);  // two 10 g particles unaccounted for
   EXPECT_EQ(r.end_time_s, attempts(kRows2 - 1, kRows2)[0].time_s);  // the last attempt is the latest event
   ASSERT_EQ(r.passing.classes.size(), 3u);
   EXPECT_EQ(r.passing.classes[0].along_deck_fraction.size(), 4u);

@@ -20,6 +20,7 @@ struct BenchOptions {
   double warm_time = 0.25;          // s at settle_step (five cycles of vibration)
   double settle_step = 5e-6;        // s
   double untimed_steps = 2000;      // at time_step before timing, as the peer does
+  std::string state_file;           // if set: reuse the settled, warmed bed stored there (or store it)
 };
 
 struct BenchResult {

@@ -92,6 +92,11 @@ class Engine {
   std::vector<PairHistory> pair_histories() const;
   void restore_pair_histories(std::span<const PairHistory> h);
 
+  /// The complete dynamic state (clock, particles with their loads and deck histories, pair histories),
+  /// taken right after a rebuild so that a restored engine continues bit for bit as this one does.
+  void save(class StateWriter& out);
+  void load(class StateReader& in);
+
  private:
   void compute_forces();
   template <class D>

@@ -1,0 +1,96 @@
+// sift simulate: the full DEM of a screen case, written to an HDF5 run file, resumable after a kill.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "commands.hpp"
+#include "sift/core/case.hpp"
+#include "sift/core/errors.hpp"
+#include "sift/core/run_file.hpp"
+#include "sift/dem/screen_simulation.hpp"
+
+namespace sift::app {
+namespace {
+
+struct SimulateOptions {
+  std::string case_path, output;
+  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::optional<std::uint64_t> seed;
+  std::optional<double> end_time;
+  bool resume = false;
+  bool quiet = false;
+};
+
+void run(const SimulateOptions& o) {
+  if (o.threads < 1 || o.threads > 1024) throw core::InputError("--threads", std::to_string(o.threads), "[1, 1024]");
+  core::Case c = core::load_case(o.case_path);
+  if (o.end_time) {
+    if (!(*o.end_time > 0 && *o.end_time <= 1e6)) throw core::InputError("--end-time", std::to_string(*o.end_time), "(0, 1e6] s");
+    c.run.end_time_s = *o.end_time;
+  }
+  if (o.seed) c.run.seed = *o.seed;
+
+  std::unique_ptr<core::RunFileWriter> out;
+  std::unique_ptr<dem::ScreenSimulation> sim;
+  if (o.resume && access(o.output.c_str(), F_OK) == 0) {
+    out = core::RunFileWriter::resume(o.output);
+    // The run continues the case it was started with; a changed case file would silently mix two runs.
+    const core::Case saved = core::parse_case(out->case_toml(), o.output + ":/parameters/case_toml");
+    if (saved.source_text != c.source_text)
+      throw core::InputError("--resume", o.case_path, "the case the run file was started with (it differs)");
+    std::int64_t step = 0;
+    double t = 0;
+    const auto state = out->last_checkpoint(&step, &t);
+    sim = std::make_unique<dem::ScreenSimulation>(c, o.threads, c.run.seed);
+    if (!state.empty()) sim->load(state);
+    std::fprintf(stderr, "sift simulate: resuming %s at t = %.4f s\n", o.output.c_str(), t);
+  } else {
+    out = std::make_unique<core::RunFileWriter>(o.output, c, c.run.seed, c.run.time_step_s);
+    sim = std::make_unique<dem::ScreenSimulation>(c, o.threads, c.run.seed);
+  }
+
+  const bool tty = isatty(2) && !o.quiet;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double t0 = sim->time();
+  auto last = wall0;
+  auto progress = [&](const dem::Progress& p) {
+    if (!tty) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(500) && p.time_s < p.end_time_s) return;
+    last = now;
+    const double wall = std::chrono::duration<double>(now - wall0).count();
+    const double done = (p.time_s - t0) / std::max(1e-12, p.end_time_s - t0);
+    const double eta = done > 0 ? wall * (1 - done) / done : 0;
+    std::fprintf(stderr, "\rt = %.3f / %.3f s | on deck %zu | passed %lld | oversize %lld | fed %lld | ETA %.0f s   ",
+                 p.time_s, p.end_time_s, p.on_deck, static_cast<long long>(p.passed),
+                 static_cast<long long>(p.oversize), static_cast<long long>(p.fed), eta);
+  };
+  sim->run_to(c.run.end_time_s, *out, progress);
+  out->finish();
+  if (tty) std::fprintf(stderr, "\n");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::fprintf(stderr, "sift simulate: %s written (%.3f s simulated in %.1f s wall, %d threads)\n", o.output.c_str(),
+               sim->time(), wall, o.threads);
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app) {
+  auto o = std::make_shared<SimulateOptions>();
+  auto* c = app.add_subcommand("simulate", "Run the DEM of a screen case into an HDF5 run file");
+  c->add_option("case", o->case_path, "case file (TOML)")->required();
+  c->add_option("-o,--output", o->output, "run file to write (HDF5)")->required();
+  c->add_option("--threads", o->threads, "OpenMP threads (results are bit-identical for a given count)");
+  c->add_option("--seed", o->seed, "random seed (overrides run.seed)");
+  c->add_option("--end-time", o->end_time, "simulated time to reach (s; overrides run.end_time_s)");
+  c->add_flag("--resume", o->resume, "continue the run file from its last checkpoint");
+  c->add_flag("--quiet", o->quiet, "no progress line");
+  c->callback([o] { run(*o); });
+}
+
+}  // namespace sift::app

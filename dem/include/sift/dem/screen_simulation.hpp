@@ -1,0 +1,76 @@
+#pragma once
+// The full DEM of a vibrating screen (fidelity 3): particles fed above the feed zone at a mass rate,
+// sieved by the perforated, inclined, vibrating deck, leaving as undersize (through an aperture) or
+// oversize (over the discharge end); every attempt recorded. Writes run.h5 with snapshots, events,
+// per-class summary and checkpoints, and resumes from the last checkpoint bit for bit.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sift/core/case.hpp"
+#include "sift/core/events.hpp"
+#include "sift/core/run_file.hpp"
+#include "sift/dem/attempt_tracker.hpp"
+#include "sift/dem/engine.hpp"
+
+namespace sift::dem {
+
+struct Progress {
+  double time_s, end_time_s;
+  std::size_t on_deck;
+  std::int64_t passed, oversize, fed;
+};
+
+class ScreenSimulation {
+ public:
+  ScreenSimulation(const core::Case& c, int threads, std::uint64_t seed);
+
+  /// Advances to `end_time`, writing events, snapshots and checkpoints to `out` as the case asks.
+  void run_to(double end_time, core::RunFileWriter& out, const std::function<void(const Progress&)>& progress);
+
+  /// Checkpoint state (engine + feed + tracker + counters) and its restore.
+  std::vector<std::byte> save();
+  void load(std::span<const std::byte> state);
+
+  const Engine& engine() const { return engine_; }
+  double time() const { return engine_.time(); }
+  std::vector<core::ClassSummary> summary() const;
+
+ private:
+  void feed_batch();
+  void record_outflow();
+  void write_snapshot(core::RunFileWriter& out);
+  void flush_events(core::RunFileWriter& out);
+  void checkpoint(core::RunFileWriter& out);
+
+  core::Case case_;
+  Engine engine_;
+  PerforatedDeck deck_;
+  AttemptTracker tracker_;
+  std::mt19937_64 rng_;
+  std::vector<double> class_mass_;  // kg per particle of each class
+  std::vector<double> number_weight_;  // relative number frequency of each class in the feed
+
+  struct Counters {
+    double feed_debt_kg = 0;  // mass owed to the feed (rate x time - fed so far)
+    double next_feed_s = 0, next_snapshot_s = 0, next_checkpoint_s = 0;
+    std::uint64_t next_id = 0;
+  } counters_;
+  std::vector<std::int64_t> fed_, under_, over_;  // per class
+  std::vector<double> fed_time_, fed_y_;          // per particle id
+
+  std::vector<core::AttemptEvent> attempts_buf_;
+  std::vector<core::OutflowEvent> outflow_buf_;
+  std::vector<core::FeedEvent> feed_buf_;
+  std::vector<std::size_t> leaving_;
+  std::int64_t resumed_step_ = -1;  // the step a resumed run restarted from (its checkpoint exists)
+};
+
+/// Feed batches are released at this interval (s): frequent enough to look continuous to the bed,
+/// rare enough that each insertion (and its neighbour-list rebuild) is cheap.
+inline constexpr double kFeedInterval = 0.005;
+
+}  // namespace sift::dem

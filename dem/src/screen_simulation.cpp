@@ -1,0 +1,251 @@
+#include "sift/dem/screen_simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "sift/core/units.hpp"
+#include "sift/dem/state_io.hpp"
+
+namespace sift::dem {
+namespace {
+
+EngineConfig engine_config(const core::Case& c, int threads) {
+  EngineConfig e;
+  e.pair_law = ContactLaw::between(c.material, c.material.surface);
+  e.deck_law = ContactLaw::between(c.material, c.deck_surface);
+  const double g = core::units::kGravity, th = c.design.incline_rad;
+  e.gravity = {0.0, g * std::sin(th), -g * std::cos(th)};  // deck frame: the deck descends along +Y
+  e.time_step = c.run.time_step_s;
+  e.skin = c.run.skin;
+  e.box = {c.design.width, 0.0};
+  e.motion = {c.design.amplitude, c.design.frequency_hz, c.design.vibration_angle_rad};
+  e.threads = threads;
+  return e;
+}
+
+std::int64_t steps_for(double seconds, double dt) {
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(seconds / dt)));
+}
+
+}  // namespace
+
+ScreenSimulation::ScreenSimulation(const core::Case& c, int threads, std::uint64_t seed)
+    : case_(c), engine_(engine_config(c, threads), PerforatedDeck(c.design)), deck_(c.design), rng_(seed) {
+  const std::size_t n = c.feed.classes.size();
+  double norm = 0;
+  for (const auto& k : c.feed.classes) {
+    class_mass_.push_back(c.material.sphere_mass(k.diameter));
+    number_weight_.push_back(k.mass_fraction / class_mass_.back());  // numbers ~ mass fraction / mass
+    norm += number_weight_.back();
+  }
+  for (double& w : number_weight_) w /= norm;
+  fed_.assign(n, 0);
+  under_.assign(n, 0);
+  over_.assign(n, 0);
+}
+
+void ScreenSimulation::feed_batch() {
+  const auto& f = case_.feed;
+  counters_.feed_debt_kg += f.mass_rate_kg_s * kFeedInterval;
+  if (counters_.feed_debt_kg <= 0) return;
+  const double t = engine_.time();
+  const Vec3 shift = engine_.deck_displacement();
+  const double width = case_.design.width;
+  const double dmax = core::largest_diameter(f);
+  // Existing spheres that could overlap the release band.
+  const auto& p = engine_.particles();
+  const double z0 = shift.z + f.drop_height + 0.5 * dmax;
+  struct Placed {
+    Vec3 x;
+    double r;
+  };
+  std::vector<Placed> near;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (engine_.alive(i) && p.x[i].z + p.radius[i] > z0 - 0.5 * dmax &&
+        p.x[i].y < f.zone_start + f.zone_length + dmax)
+      near.push_back({p.x[i], p.radius[i]});
+  std::discrete_distribution<int> pick(number_weight_.begin(), number_weight_.end());
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double band = dmax;
+  while (counters_.feed_debt_kg > 0) {
+    const int cls = pick(rng_);
+    const double r = 0.5 * f.classes[cls].diameter;
+    const double y_lo = std::max(f.zone_start + r, r), y_hi = std::max(y_lo, f.zone_start + f.zone_length - r);
+    Vec3 x;
+    bool placed = false;
+    for (int attempt = 0; !placed; ++attempt) {
+      if (attempt > 0 && attempt % 50 == 0) band += dmax;  // crowded: release from a taller band
+      x = {u(rng_) * width, y_lo + u(rng_) * (y_hi - y_lo), z0 + u(rng_) * band};
+      placed = true;
+      for (const auto& q : near) {
+        Vec3 d = x - q.x;
+        d.x -= width * std::round(d.x / width);
+        if (norm2(d) < (r + q.r) * (r + q.r)) {
+          placed = false;
+          break;
+        }
+      }
+    }
+    const std::uint64_t id = counters_.next_id++;
+    engine_.add({x, {0.0, 0.0, -f.inlet_speed_m_s}, {}, r, case_.material.density_kg_m3, id, cls});
+    near.push_back({x, r});
+    fed_time_.push_back(t);
+    fed_y_.push_back(x.y - shift.y);
+    ++fed_[cls];
+    feed_buf_.push_back({t, id, cls, x.y - shift.y, class_mass_[cls]});
+    counters_.feed_debt_kg -= class_mass_[cls];
+  }
+}
+
+void ScreenSimulation::record_outflow() {
+  const auto& p = engine_.particles();
+  const Vec3 shift = engine_.deck_displacement();
+  const Vec3 vdeck = engine_.deck_velocity();
+  const double t = engine_.time(), thickness = case_.design.thickness, length = case_.design.length;
+  leaving_.clear();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!engine_.alive(i)) continue;
+    const Vec3 x = p.x[i] - shift;
+    const double r = p.radius[i];
+    const std::uint64_t id = p.id[i];
+    const std::int32_t cls = p.size_class[i];
+    if (x.z < -thickness - r) {  // centre below the bottom face by more than its radius: undersize
+      const std::int32_t n = tracker_.passed(t, id, attempts_buf_);
+      attempts_buf_.back().size_class = cls;
+      outflow_buf_.push_back({t, id, cls, x.y, class_mass_[cls], fed_time_[id], n, core::OutflowKind::kUndersize});
+      ++under_[cls];
+      leaving_.push_back(i);
+    } else if (x.y > length) {  // over the discharge end: oversize
+      const std::int32_t n = tracker_.left(id, attempts_buf_);
+      outflow_buf_.push_back({t, id, cls, x.y, class_mass_[cls], fed_time_[id], n, core::OutflowKind::kOversize});
+      ++over_[cls];
+      leaving_.push_back(i);
+    } else {
+      const bool near_deck = x.z - r <= 0.2 * r;  // within the attempt gap (0.1 d) of the top plane
+      const std::int64_t hole = near_deck ? deck_.hole_at(x.x, x.y) : -1;
+      tracker_.observe(t, id, cls, x, p.v[i] - vdeck, r, hole, attempts_buf_);
+    }
+  }
+  for (std::size_t i : leaving_) engine_.remove(i);
+}
+
+void ScreenSimulation::write_snapshot(core::RunFileWriter& out) {
+  const auto& p = engine_.particles();
+  std::vector<Vec3> x, v;
+  std::vector<double> d;
+  std::vector<std::int32_t> cls;
+  std::vector<std::uint64_t> id;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!engine_.alive(i)) continue;
+    x.push_back(p.x[i]);
+    v.push_back(p.v[i]);
+    d.push_back(2.0 * p.radius[i]);
+    cls.push_back(p.size_class[i]);
+    id.push_back(p.id[i]);
+  }
+  out.write_snapshot({engine_.step_count(), engine_.time(), x, v, d, cls, id});
+}
+
+void ScreenSimulation::flush_events(core::RunFileWriter& out) {
+  out.append(std::span<const core::FeedEvent>(feed_buf_));
+  out.append(std::span<const core::AttemptEvent>(attempts_buf_));
+  out.append(std::span<const core::OutflowEvent>(outflow_buf_));
+  feed_buf_.clear();
+  attempts_buf_.clear();
+  outflow_buf_.clear();
+}
+
+std::vector<core::ClassSummary> ScreenSimulation::summary() const {
+  std::vector<core::ClassSummary> s(case_.feed.classes.size());
+  const auto& p = engine_.particles();
+  std::vector<std::int64_t> on_deck(s.size(), 0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (engine_.alive(i)) ++on_deck[p.size_class[i]];
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    // Every sphere of a class has the same mass: count x mass keeps the balance exact.
+    const double m = class_mass_[k];
+    s[k] = {case_.feed.classes[k].diameter, fed_[k], under_[k], over_[k], on_deck[k],
+            static_cast<double>(fed_[k]) * m, static_cast<double>(under_[k]) * m, static_cast<double>(over_[k]) * m,
+            static_cast<double>(on_deck[k]) * m};
+  }
+  return s;
+}
+
+void ScreenSimulation::checkpoint(core::RunFileWriter& out) {
+  flush_events(out);
+  const auto s = summary();
+  out.write_summary(s);
+  const auto blob = save();
+  out.checkpoint(blob, engine_.step_count(), engine_.time());
+}
+
+void ScreenSimulation::run_to(double end_time, core::RunFileWriter& out,
+                              const std::function<void(const Progress&)>& progress) {
+  const double dt = case_.run.time_step_s;
+  const std::int64_t end_step = static_cast<std::int64_t>(std::llround(end_time / dt));
+  const std::int64_t feed_every = steps_for(kFeedInterval, dt);
+  const std::int64_t snap_every = steps_for(case_.run.snapshot_every_s, dt);
+  const std::int64_t ckpt_every = steps_for(case_.run.checkpoint_every_s, dt);
+  const std::int64_t report_every = steps_for(0.01, dt);
+  auto report = [&] {
+    if (!progress) return;
+    std::int64_t passed = 0, over = 0, fed = 0;
+    for (std::size_t k = 0; k < fed_.size(); ++k) {
+      passed += under_[k];
+      over += over_[k];
+      fed += fed_[k];
+    }
+    progress({engine_.time(), end_time, engine_.live_count(), passed, over, fed});
+  };
+  while (engine_.step_count() < end_step) {
+    const std::int64_t s = engine_.step_count();
+    // The checkpoint comes first in a step, so that a run resumed from it repeats the rest of the step.
+    if (s > 0 && s % ckpt_every == 0 && s != resumed_step_) checkpoint(out);
+    if (s % feed_every == 0) feed_batch();
+    if (s % snap_every == 0) write_snapshot(out);
+    engine_.step();
+    record_outflow();
+    if (engine_.step_count() % report_every == 0) report();
+  }
+  if (engine_.step_count() != resumed_step_) checkpoint(out);  // extensible later with --resume --end-time
+  write_snapshot(out);
+  std::vector<core::AttemptEvent> open;
+  tracker_.flush_open(open);
+  out.append(std::span<const core::AttemptEvent>(open));
+  report();
+}
+
+std::vector<std::byte> ScreenSimulation::save() {
+  StateWriter w;
+  engine_.save(w);
+  std::ostringstream rng;
+  rng << rng_;
+  w.put_string(rng.str());
+  w.put(counters_);
+  w.put_vector(fed_);
+  w.put_vector(under_);
+  w.put_vector(over_);
+  w.put_vector(fed_time_);
+  w.put_vector(fed_y_);
+  w.put_vector(tracker_.state());
+  return std::move(w.bytes());
+}
+
+void ScreenSimulation::load(std::span<const std::byte> state) {
+  StateReader r(state);
+  engine_.load(r);
+  std::istringstream rng(r.get_string());
+  rng >> rng_;
+  counters_ = r.get<Counters>();
+  fed_ = r.get_vector<std::int64_t>();
+  under_ = r.get_vector<std::int64_t>();
+  over_ = r.get_vector<std::int64_t>();
+  fed_time_ = r.get_vector<double>();
+  fed_y_ = r.get_vector<double>();
+  tracker_.restore(r.get_vector<AttemptTracker::State>());
+  if (!r.done()) throw std::runtime_error("checkpoint: unexpected trailing data");
+  resumed_step_ = engine_.step_count();
+}
+
+}  // namespace sift::dem

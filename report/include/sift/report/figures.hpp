@@ -1,0 +1,59 @@
+#pragma once
+// Figure specifications: what each plot of the report shows, as plain data (series of points with
+// optional intervals, axis labels with units, scales), independent of how it is drawn. gnuplot.hpp turns a
+// Figure into SVG or PDF; write_csv turns it into the CSV of `--csv DIR`.
+#include <optional>
+#include <ostream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sift/report/data.hpp"
+
+namespace sift::report {
+
+enum class SeriesKind {
+  kPoints,       // markers only
+  kErrorBars,    // markers with vertical intervals (y_low, y_high)
+  kErrorLines,   // markers with intervals, joined by a line
+  kLines,        // a curve
+  kLinesPoints,  // markers joined by a line
+};
+
+/// One plotted series. Style indices are cycled by the renderer through fixed tables of colours, point
+/// types and dash patterns; the figure builder picks them so that every series of a figure differs in
+/// marker or dash as well as in colour (the report must read in grey print).
+struct Series {
+  std::string title;
+  SeriesKind kind = SeriesKind::kPoints;
+  std::vector<double> x, y;
+  std::vector<double> y_low, y_high;  // filled for the error kinds, same length as y
+  int color = 0, point = 0, dash = 0;
+};
+
+struct Figure {
+  std::string id;       // file-name safe, unique in the report: "passing-square"
+  std::string section;  // the report section it belongs to
+  std::string title;
+  std::string caption;  // what is shown, what the intervals are
+  std::string x_label, y_label;  // with units
+  bool log_x = false, log_y = false;
+  std::optional<std::pair<double, double>> x_range, y_range;
+  std::string key = "top right";  // gnuplot key placement
+  std::vector<Series> series;
+
+  /// True when no series has a single finite point (nothing to draw).
+  bool empty() const;
+};
+
+/// Every figure of the report, in the order they appear (sections in turn, designs in input order).
+std::vector<Figure> build_figures(const ReportData& data);
+
+/// The points of a figure as CSV: one row per point, columns series,x,y,y_low,y_high (headed by the axis
+/// labels with their units); non-finite values are empty cells.
+void write_csv(const Figure& f, std::ostream& out);
+
+/// `text` as a file-name fragment: lower-case letters, digits and '-' only.
+std::string slug(const std::string& text);
+
+}  // namespace sift::report

@@ -1,0 +1,305 @@
+#include "sift/report/html.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <sstream>
+
+#include "sift/core/units.hpp"
+
+namespace sift::report {
+namespace {
+
+using core::units::to_mm;
+
+std::string num(double x, const char* spec = "%.4g") {
+  if (!std::isfinite(x)) return "&ndash;";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, spec, x);
+  return buf;
+}
+
+constexpr const char* kStyle = R"(
+body { font-family: "DejaVu Sans", Arial, sans-serif; color: #111; margin: 1.5em auto; max-width: 1100px;
+       padding: 0 1em; line-height: 1.4; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; }
+h2 { font-size: 1.3em; border-bottom: 2px solid #444; padding-bottom: 0.15em; margin-top: 2em; }
+h3 { font-size: 1.1em; margin-bottom: 0.3em; }
+.meta { color: #444; margin-top: 0; }
+nav ol { columns: 2; }
+table { border-collapse: collapse; margin: 0.6em 0 1em; font-size: 0.9em; }
+th, td { border: 1px solid #999; padding: 0.2em 0.5em; text-align: right; vertical-align: top; }
+th { background: #eee; }
+td.text, th.text { text-align: left; }
+.ci { color: #555; font-size: 0.85em; white-space: nowrap; }
+.scroll { overflow-x: auto; }
+figure { margin: 1.2em 0 2em; page-break-inside: avoid; break-inside: avoid; }
+figure .plot svg { width: 100%; height: auto; max-width: 900px; display: block; }
+figcaption { font-size: 0.9em; max-width: 900px; }
+details { margin: 0.4em 0; }
+summary { cursor: pointer; font-weight: bold; }
+pre { background: #f5f5f5; border: 1px solid #ccc; padding: 0.6em; overflow-x: auto; font-size: 0.85em; }
+.note { font-size: 0.9em; color: #333; max-width: 900px; }
+.warn { color: #8a1c00; }
+@media print { body { max-width: none; } nav { display: none; } details { display: block; } }
+)";
+
+bool same_size(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
+
+/// The diameters of every class of every design, ascending, duplicates merged.
+std::vector<double> all_diameters(const ReportData& data) {
+  std::vector<double> d;
+  for (const auto& r : data.designs)
+    for (const auto& c : r.classes)
+      if (std::none_of(d.begin(), d.end(), [&](double x) { return same_size(x, c.diameter); }))
+        d.push_back(c.diameter);
+  std::sort(d.begin(), d.end());
+  return d;
+}
+
+std::string fit_name(const FitReport& f) { return html_escape(f.model) + " <span class=\"ci\">(" + html_escape(f.source) + ")</span>"; }
+
+void summary_section(std::ostringstream& o, const ReportData& data) {
+  const auto sizes = all_diameters(data);
+  o << "<section id=\"summary\">\n<h2>Summary per design</h2>\n"
+    << "<p class=\"note\">DEM passing per class over the steady window, with the 95 % Wilson interval of the "
+       "passed count below each value. d50 and Ep are read from the DEM partition curve to the oversize "
+       "(interpolated in ln d between classes; &ndash; where the curve does not bracket the level). "
+       "Open area = a<sub>x</sub> a<sub>y</sub> / ((a<sub>x</sub>+b<sub>x</sub>)(a<sub>y</sub>+b<sub>y</sub>)).</p>\n"
+    << "<div class=\"scroll\"><table id=\"summary-table\">\n<tr><th class=\"text\">design</th>"
+       "<th>aperture a<sub>x</sub> &times; a<sub>y</sub> (mm)</th><th>bars b<sub>x</sub> &times; b<sub>y</sub> (mm)</th>"
+       "<th>a<sub>y</sub>/a<sub>x</sub> (-)</th><th>open area (%)</th><th>d50 (mm)</th><th>Ep (mm)</th>"
+       "<th>imperfection (-)</th>";
+  for (double d : sizes) o << "<th>passing, d = " << num(to_mm(d), "%.3g") << " mm (%)</th>";
+  o << "</tr>\n";
+  for (const auto& r : data.designs) {
+    const auto& s = r.design;
+    o << "<tr><td class=\"text\">" << html_escape(r.name) << "</td><td>" << num(to_mm(s.aperture_x)) << " &times; "
+      << num(to_mm(s.aperture_y)) << "</td><td>" << num(to_mm(s.bar_x)) << " &times; " << num(to_mm(s.bar_y))
+      << "</td><td>" << num(s.shape_ratio(), "%.3g") << "</td><td>" << num(100.0 * s.open_area(), "%.1f")
+      << "</td><td>" << num(to_mm(r.partition.d50), "%.3g") << "</td><td>" << num(to_mm(r.partition.ep), "%.3g")
+      << "</td><td>" << num(r.partition.imperfection, "%.3g") << "</td>";
+    for (double d : sizes) {
+      const auto it = std::find_if(r.classes.begin(), r.classes.end(),
+                                   [&](const ClassData& c) { return same_size(c.diameter, d); });
+      if (it == r.classes.end()) {
+        o << "<td>&ndash;</td>";
+        continue;
+      }
+      o << "<td>" << num(it->percent_passing, "%.1f") << "<br><span class=\"ci\">[" << num(it->percent_ci.low, "%.1f")
+        << ", " << num(it->percent_ci.high, "%.1f") << "]</span></td>";
+    }
+    o << "</tr>\n";
+  }
+  o << "</table></div>\n";
+
+  // The per-class numbers behind the figures, one collapsible table per design.
+  for (const auto& r : data.designs) {
+    o << "<details><summary>Per-class statistics: " << html_escape(r.name) << "</summary>\n"
+      << "<table><tr><th>d (mm)</th><th>d/a (-)</th><th>fed</th><th>passed</th><th>passing (%)</th>"
+         "<th>95 % interval (%)</th><th>attempts</th><th>passes</th><th>p per attempt (-)</th>"
+         "<th>95 % interval (-)</th><th>mean attempt at passage</th><th>geometric law p-value</th></tr>\n";
+    const double a = limiting_aperture(r.design);
+    for (const auto& c : r.classes) {
+      o << "<tr><td>" << num(to_mm(c.diameter), "%.4g") << "</td><td>" << num(c.diameter / a, "%.3f") << "</td><td>"
+        << num(c.fed_count, "%.0f") << "</td><td>" << num(c.passed_count, "%.0f") << "</td><td>"
+        << num(c.percent_passing, "%.2f") << "</td><td>[" << num(c.percent_ci.low, "%.2f") << ", "
+        << num(c.percent_ci.high, "%.2f") << "]</td><td>" << c.attempts << "</td><td>" << c.passes << "</td><td>"
+        << num(c.p_attempt, "%.4f") << "</td><td>[" << num(c.p_ci_low, "%.4f") << ", " << num(c.p_ci_high, "%.4f")
+        << "]</td><td>" << num(c.mean_attempts_to_pass, "%.3g") << "</td><td>"
+        << num(c.geometric_law_p_value, "%.3g") << "</td></tr>\n";
+    }
+    o << "</table></details>\n";
+  }
+  o << "</section>\n";
+}
+
+void figure_sections(std::ostringstream& o, const std::vector<Figure>& figures, const std::vector<std::string>& svgs) {
+  std::string current;
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    const auto& f = figures[i];
+    if (f.section != current) {
+      if (!current.empty()) o << "</section>\n";
+      current = f.section;
+      o << "<section id=\"" << html_escape(slug(current)) << "\">\n<h2>" << html_escape(current) << "</h2>\n";
+    }
+    const std::string n = std::to_string(i + 1);
+    o << "<figure id=\"fig-" << n << "\" data-figure=\"" << html_escape(f.id) << "\">\n<div class=\"plot\">"
+      << inline_svg(i < svgs.size() ? svgs[i] : std::string(), "f" + n + "-", f.title) << "</div>\n"
+      << "<figcaption><b>Figure " << n << ".</b> " << html_escape(f.title) << ". " << html_escape(f.caption)
+      << "</figcaption>\n</figure>\n";
+  }
+  if (!current.empty()) o << "</section>\n";
+}
+
+void fit_sections(std::ostringstream& o, const ReportData& data) {
+  o << "<section id=\"fits\">\n<h2>Fitted models</h2>\n";
+  if (data.fits.empty()) o << "<p class=\"note\">No fit files were given (<code>--fit FIT.json</code>).</p>\n";
+  for (const auto& f : data.fits) {
+    o << "<h3>" << fit_name(f) << "</h3>\n<p class=\"note\">R<sup>2</sup> " << num(f.r2, "%.4f") << ", RMSE "
+      << num(f.rmse_percentage_points, "%.3g") << " % points, AIC " << num(f.aic, "%.2f") << ", " << f.n_points
+      << " points, " << f.dof << " degrees of freedom; terms: ";
+    for (std::size_t k = 0; k < f.terms.size(); ++k) o << (k ? ", " : "") << html_escape(f.terms[k]);
+    if (f.terms.empty()) o << "&ndash;";
+    o << "; written by sift " << (f.sift_version.empty() ? std::string("(unknown)") : html_escape(f.sift_version))
+      << ".</p>\n";
+    if (!f.identifiable)
+      o << "<p class=\"note warn\">The data do not determine every parameter (singular Jacobian): the "
+           "intervals are not available.</p>\n";
+    o << "<table><tr><th class=\"text\">parameter</th><th>value</th><th>standard error</th><th>"
+      << num(100.0 * f.confidence, "%.0f") << " % interval</th><th class=\"text\">unit</th></tr>\n";
+    for (const auto& p : f.parameters) {
+      o << "<tr><td class=\"text\">" << html_escape(p.name) << "</td><td>" << num(p.value, "%.5g") << "</td><td>"
+        << num(p.std_error, "%.3g") << "</td><td>[" << num(p.ci_low, "%.5g") << ", " << num(p.ci_high, "%.5g")
+        << "]</td><td class=\"text\">" << html_escape(p.unit) << "</td></tr>\n";
+    }
+    o << "</table>\n";
+  }
+  o << "</section>\n";
+
+  o << "<section id=\"leave-one-out\">\n<h2>Leave one design out</h2>\n";
+  std::vector<std::string> designs;
+  for (const auto& f : data.fits)
+    for (const auto& l : f.leave_one_out)
+      if (std::find(designs.begin(), designs.end(), l.design) == designs.end()) designs.push_back(l.design);
+  if (designs.empty()) {
+    o << "<p class=\"note\">No leave-one-design-out results in the fit files (a fit to a single design, or "
+         "one made with <code>--no-leave-one-out</code>).</p>\n";
+  } else {
+    o << "<p class=\"note\">RMSE of % passing per class (percentage points) of each design predicted by the "
+         "model refitted without it, from the fit files.</p>\n<table id=\"loo-table\"><tr><th class=\"text\">"
+         "held-out design</th>";
+    for (const auto& f : data.fits) o << "<th>" << fit_name(f) << "</th>";
+    o << "</tr>\n";
+    for (const auto& d : designs) {
+      o << "<tr><td class=\"text\">" << html_escape(d) << "</td>";
+      for (const auto& f : data.fits) {
+        const auto it = std::find_if(f.leave_one_out.begin(), f.leave_one_out.end(),
+                                     [&](const LeaveOneOutRow& l) { return l.design == d; });
+        o << "<td>" << (it == f.leave_one_out.end() ? std::string("&ndash;") : num(it->rmse_percentage_points, "%.3g"))
+          << "</td>";
+      }
+      o << "</tr>\n";
+    }
+    o << "</table>\n";
+  }
+  o << "</section>\n";
+}
+
+void runs_section(std::ostringstream& o, const ReportData& data) {
+  o << "<section id=\"runs\">\n<h2>Runs and case parameters</h2>\n";
+  for (const auto& r : data.designs) {
+    o << "<details><summary>" << html_escape(r.name) << " &mdash; " << html_escape(r.source) << "</summary>\n"
+      << "<p class=\"note\">seed " << r.seed << ", time step " << num(r.time_step_s, "%.4g") << " s, run to "
+      << num(r.end_time_s, "%.4g") << " s, steady from " << num(r.steady_from_s, "%.4g") << " s, " << r.segments
+      << " deck segments, mass balance error " << num(r.mass_balance_error_kg, "%.3g")
+      << " kg. The resolved case file:</p>\n<pre>" << html_escape(r.case_toml) << "</pre>\n</details>\n";
+  }
+  o << "</section>\n";
+}
+
+}  // namespace
+
+std::string html_escape(std::string_view text) {
+  std::string out;
+  out.reserve(text.size() + text.size() / 8);
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string inline_svg(std::string_view svg, const std::string& prefix, const std::string& title) {
+  const auto start = svg.find("<svg");
+  if (start == std::string_view::npos) return "<p class=\"warn\">(no drawing)</p>";
+  svg.remove_prefix(start);
+  std::string out;
+  out.reserve(svg.size() + 4096);
+  auto starts = [&](std::size_t i, std::string_view token) { return svg.substr(i, token.size()) == token; };
+  bool title_done = false;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < svg.size();) {
+    // id='x' / id="x" as an attribute (preceded by white space), and the two reference forms.
+    if ((starts(i, "id='") || starts(i, "id=\"")) && i > 0 &&
+        (svg[i - 1] == ' ' || svg[i - 1] == '\t' || svg[i - 1] == '\n')) {
+      const char quote = svg[i + 3];
+      const auto end = svg.find(quote, i + 4);
+      if (end == std::string_view::npos) {
+        out += svg[i++];
+        continue;
+      }
+      std::string value(svg.substr(i + 4, end - i - 4));
+      // gnuplot repeats a plot's group id when it redraws an opaque key: later copies get a suffix
+      // (nothing refers to them), so that ids stay unique on the page.
+      if (!seen.insert(value).second) {
+        std::string unique;
+        for (int n = 2; unique.empty() || !seen.insert(unique).second; ++n) {
+          unique = value;
+          unique.append(1, '-').append(std::to_string(n));
+        }
+        value = unique;
+      }
+      out.append("id=").append(1, quote).append(prefix).append(value).append(1, quote);
+      i = end + 1;
+    } else if (starts(i, "href='#") || starts(i, "href=\"#")) {
+      out.append(svg.substr(i, 7)).append(prefix);
+      i += 7;
+    } else if (starts(i, "url(#")) {
+      out.append("url(#").append(prefix);
+      i += 5;
+    } else if (!title_done && starts(i, "<title>")) {
+      const auto end = svg.find("</title>", i);
+      if (end == std::string_view::npos) {
+        out += svg[i++];
+        continue;
+      }
+      out.append("<title>").append(html_escape(title)).append("</title>");
+      i = end + 8;
+      title_done = true;
+    } else {
+      out += svg[i++];
+    }
+  }
+  return out;
+}
+
+std::string assemble_html(const ReportData& data, const std::vector<Figure>& figures,
+                          const std::vector<std::string>& svgs) {
+  std::ostringstream o;
+  o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+    << "<meta name=\"generator\" content=\"sift " << html_escape(data.sift_version) << "\">\n"
+    << "<title>sift report: " << data.designs.size() << " design" << (data.designs.size() == 1 ? "" : "s")
+    << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n"
+    << "<header>\n<h1>sift screening report</h1>\n<p class=\"meta\">sift " << html_escape(data.sift_version)
+    << " &middot; " << data.designs.size() << " DEM run" << (data.designs.size() == 1 ? "" : "s") << " &middot; "
+    << data.fits.size() << " fit file" << (data.fits.size() == 1 ? "" : "s") << "</p>\n</header>\n";
+
+  o << "<nav><ol><li><a href=\"#summary\">Summary per design</a></li>";
+  std::string current;
+  for (const auto& f : figures) {
+    if (f.section == current) continue;
+    current = f.section;
+    o << "<li><a href=\"#" << html_escape(slug(current)) << "\">" << html_escape(current) << "</a></li>";
+  }
+  o << "<li><a href=\"#fits\">Fitted models</a></li><li><a href=\"#leave-one-out\">Leave one design out</a></li>"
+       "<li><a href=\"#runs\">Runs and case parameters</a></li></ol></nav>\n";
+
+  summary_section(o, data);
+  figure_sections(o, figures, svgs);
+  fit_sections(o, data);
+  runs_section(o, data);
+  o << "<footer><p class=\"meta\">Made by sift " << html_escape(data.sift_version)
+    << ". See docs/report.md for how to read each figure.</p></footer>\n</body>\n</html>\n";
+  return o.str();
+}
+
+}  // namespace sift::report
