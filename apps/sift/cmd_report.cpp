@@ -28,7 +28,8 @@ void run_report(const report::ReportOptions& options) {
 
 void add_report_command(CLI::App& app) {
   auto o = std::make_shared<report::ReportOptions>();
-  auto* c = app.add_subcommand("report", "Make an HTML report of DEM runs and fitted models (figures by gnuplot)");
+  auto* c =
+      app.add_subcommand("report", "Make an HTML report of DEM runs and fitted models (figures by gnuplot)");
   c->add_option("runs", o->runs, "run files (RUN.h5), one design each")->required();
   // One file per --fit, repeated, so that the option never swallows the run files after it.
   c->add_option("--fit", o->fits, "fit file (FIT.json) whose model is drawn against the runs; repeatable")

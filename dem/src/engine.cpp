@@ -104,33 +104,50 @@ void Engine::kick(std::size_t lo, std::size_t hi, double h) {
 void Engine::step() {
   if (dirty_ || list_.offsets().empty()) rebuild();
   if (!forces_valid_) {
+    for (auto& l : particles_.load) l.clear();
     compute_forces();
     forces_valid_ = true;
   }
-  const double dt = config_.time_step, h = 0.5 * dt;
+  // Velocity Verlet as a leapfrog: the second half-kick of the last step and the first of this one are
+  // one kick of dt, fused with the drift into a single pass over the particles (the step loop is memory
+  // bound, and every pass over the arrays costs). Between steps velocities lag half a step behind the
+  // positions until synchronize() applies the pending half kick.
+  const double dt = config_.time_step;
+  const double first = synced_ ? 0.5 * dt : dt;
   int stale = 0;
 #pragma omp parallel num_threads(threads_) reduction(| : stale)
   {
     const int t = thread_id();
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
-    kick(lo, hi, h);
     auto& p = particles_;
+    const Vec3 g = config_.gravity;
     for (std::size_t i = lo; i < hi; ++i) {
       if (dead_[i]) continue;
+      Load& l = p.load[i];
+      p.v[i] += first * (l.force * p.inv_mass[i] + g);
+      p.w[i] += (first * p.inv_inertia[i]) * l.torque;
+      apply_rolling_moment(p.w[i], l.rolling, p.inv_inertia[i], first);
+      l.clear();  // consumed: the force pass adds into cleared loads
       p.x[i] += dt * p.v[i];
       config_.box.wrap_position(p.x[i]);
       stale |= list_.moved_too_far(i, p.x[i], config_.box) ? 1 : 0;
     }
   }
+  synced_ = false;
   time_ += dt;
   ++steps_;
   if (stale || dirty_) rebuild();
   compute_forces();
+}
+
+void Engine::synchronize() {
+  if (synced_ || !forces_valid_) return;
 #pragma omp parallel num_threads(threads_)
   {
     const int t = thread_id();
-    kick(range_begin(t), range_begin(t + 1), h);
+    kick(range_begin(t), range_begin(t + 1), 0.5 * config_.time_step);
   }
+  synced_ = true;
 }
 
 void Engine::compute_forces() {
@@ -159,8 +176,7 @@ void Engine::compute_forces_with(const D& deck) {
     wrong_team = thread_count() != threads_;
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
     Ghosts& gh = ghosts_[t];
-    std::fill(gh.load.begin(), gh.load.end(), Load{});
-    for (std::size_t i = lo; i < hi; ++i) p.load[i].clear();
+    std::fill(gh.load.begin(), gh.load.end(), Load{});  // loads of own slots were cleared by the kick
 
     DeckTouch touch[kMaxDeckTouches];
     for (std::size_t i = lo; i < hi; ++i) {
@@ -281,6 +297,7 @@ void Engine::save(StateWriter& out) {
   out.put(config_.gravity);
   out.put(config_.motion);
   out.put(forces_valid_);
+  out.put(synced_);
   particles_.for_each_array([&](auto& a) { out.put_vector(a); });
   out.put_vector(pair_histories());
 }
@@ -292,12 +309,14 @@ void Engine::load(StateReader& in) {
   config_.gravity = in.get<Vec3>();
   config_.motion = in.get<DeckMotion>();
   const bool valid = in.get<bool>();
+  const bool synced = in.get<bool>();
   particles_.for_each_array([&](auto& a) { a = in.get_vector<typename std::decay_t<decltype(a)>::value_type>(); });
   dead_.assign(particles_.size(), 0);
   dead_count_ = 0;
   rebuild();  // the saved slots are already in cell order: this reproduces the saved list exactly
   restore_pair_histories(in.get_vector<PairHistory>());
   forces_valid_ = valid;  // the saved loads are those of the saved positions
+  synced_ = synced;
 }
 
 std::size_t Engine::memory_bytes() const {

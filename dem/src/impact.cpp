@@ -64,6 +64,7 @@ ImpactResult simulate_impact(const ImpactSetup& s) {
     }
   }
   if (!started) throw core::RuntimeFailure("the sphere never reached the contact partner");
+  engine.synchronize();
   const auto& p = engine.particles();
   out.contact_duration_s = static_cast<double>(contact_steps) * dt;
   const double rebound_n = s.against_sphere ? (p.v[0].z - p.v[1].z) : p.v[0].z;  // along Z, as the approach

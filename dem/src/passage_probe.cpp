@@ -31,6 +31,8 @@ void validate(const PassageProbeOptions& o, double diameter) {
   require(o.threads >= 1 && o.threads <= 1024, "passage.threads", o.threads, "1..1024");
   require(o.max_attempts >= 1, "passage.max_attempts", o.max_attempts, ">= 1");
   require(o.max_time_s > 0 && o.max_time_s <= 1e3, "passage.max_time_s", o.max_time_s, "(0, 1000] s");
+  require(o.rest_speed_m_s >= 0, "passage.rest_speed_m_s", o.rest_speed_m_s, ">= 0 (0: never at rest)");
+  require(o.rest_time_s > 0, "passage.rest_time_s", o.rest_time_s, "> 0 s");
 }
 
 /// Uniform in [0, 1) from the top 53 bits: unlike std::uniform_real_distribution, the same on every
@@ -136,6 +138,12 @@ PassageResult run_passage_probe(const core::Case& c, double diameter, const Pass
                    [&](std::size_t a, std::size_t b) { return release_step[a] < release_step[b]; });
 
   const auto limit_steps = static_cast<std::int64_t>(std::ceil(o.max_time_s / dt));
+  // A resting sphere on a moving deck is not at rest in the deck frame for long, and may still be shaken
+  // through: the rest rule is for static decks only.
+  const bool deck_static = cfg.motion.amplitude == 0.0;
+  const double rest_speed2 = o.rest_speed_m_s * o.rest_speed_m_s;
+  const auto rest_steps = static_cast<std::int64_t>(std::ceil(o.rest_time_s / dt));
+  std::vector<std::int64_t> rest_since(n, -1);  // step since which the sphere is at rest, or -1
   const double pass_below = -deck.thickness() - radius;
   AttemptTracker tracker;  // the full simulation's attempt definition and gap
   std::vector<AttemptEvent> events;
@@ -184,7 +192,14 @@ PassageResult run_passage_probe(const core::Case& c, double diameter, const Pass
         tracker.observe(t, id, 0, x, p.v[i] - deck_v, radius, deck.hole_at(x.x, x.y), events);
         const std::int32_t a = tracker.attempts(id);
         const bool out_of_attempts = a > o.max_attempts || (a == o.max_attempts && !tracker.in_attempt(id));
-        if (!out_of_attempts && engine.step_count() - release_step[id] < limit_steps) continue;
+        bool at_rest = false;
+        if (deck_static && p.deck_touches[i] > 0 && norm2(p.v[i]) < rest_speed2) {
+          if (rest_since[id] < 0) rest_since[id] = engine.step_count();
+          at_rest = engine.step_count() - rest_since[id] >= rest_steps;
+        } else {
+          rest_since[id] = -1;
+        }
+        if (!out_of_attempts && !at_rest && engine.step_count() - release_step[id] < limit_steps) continue;
         tr.outcome = TrialOutcome::kUnresolved;
         tr.attempts = tracker.left(id, events);
       }

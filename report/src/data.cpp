@@ -112,7 +112,8 @@ FitReport parse_fit(const std::string& text, const std::string& source) {
     const std::string field = source + ": leave_one_out[" + std::to_string(k) + "]";
     LeaveOneOutRow row{optional_string(loo[k], "design", field),
                        optional_number(loo[k], "rmse_percentage_points", field)};
-    if (loo[k].contains("per_class")) add_parity(loo[k]["per_class"], row.design, true, field + ".per_class", f.parity);
+    if (loo[k].contains("per_class"))
+      add_parity(loo[k]["per_class"], row.design, true, field + ".per_class", f.parity);
     f.leave_one_out.push_back(std::move(row));
   }
   return f;
@@ -189,14 +190,16 @@ DesignReport gather_design(const core::RunData& run, const std::string& source,
   return r;
 }
 
-ReportData load_report_data(const std::vector<std::string>& run_paths, const std::vector<std::string>& fit_paths) {
+ReportData load_report_data(const std::vector<std::string>& run_paths,
+                            const std::vector<std::string>& fit_paths) {
   if (run_paths.empty()) throw core::InputError("RUN.h5", "(none)", "one or more run files");
   ReportData data;
   data.sift_version = SIFT_VERSION;
   for (const auto& p : fit_paths) data.fits.push_back(parse_fit(read_text(p, "fit file"), p));
   for (const auto& p : run_paths) {
     // read_run names the file in its own errors; a file that is not there gets the same form here.
-    if (!std::filesystem::is_regular_file(p)) throw core::InputError("run file", p, "a readable run file (RUN.h5)");
+    if (!std::filesystem::is_regular_file(p))
+      throw core::InputError("run file", p, "a readable run file (RUN.h5)");
     data.designs.push_back(gather_design(core::read_run(p), p, data.fits));
   }
   return data;

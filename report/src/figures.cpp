@@ -25,7 +25,9 @@ std::string fit_label(const FitReport& f) {
   return f.model + " (" + std::filesystem::path(f.source).stem().string() + ")";
 }
 
-std::string class_label(double diameter) { return "d = " + num(to_mm(diameter)) + " mm"; }
+std::string class_label(double diameter) {
+  return "d = " + num(to_mm(diameter)) + " mm";
+}
 
 void push(Series& s, double x, double y, double lo, double hi) {
   s.x.push_back(x);
@@ -47,9 +49,10 @@ Figure passing_figure(const ReportData& data, const DesignReport& d) {
   f.id = "passing-" + slug(d.name);
   f.section = "Passing per size class";
   f.title = "Passing per size class: " + d.name;
-  f.caption = "Percentage of each class's feed (by mass) that passed the deck in the steady window. DEM points "
-              "with 95 % Wilson intervals of the passed count; lines: each fitted model predicted on this "
-              "design with its feed.";
+  f.caption =
+      "Percentage of each class's feed (by mass) that passed the deck in the steady window. DEM points "
+      "with 95 % Wilson intervals of the passed count; lines: each fitted model predicted on this "
+      "design with its feed.";
   f.x_label = "particle diameter d (mm)";
   f.y_label = "passing (% of class feed)";
   f.y_range = {{-2.0, 102.0}};
@@ -99,10 +102,11 @@ Figure probability_figure(const ReportData& data, const DesignReport& d) {
   f.id = "p-attempt-" + slug(d.name);
   f.section = "Probability of passage per attempt";
   f.title = "Probability of passage per attempt: " + d.name;
-  f.caption = "DEM: passes / attempts per class with 95 % Wilson intervals (attempts begun in the steady "
-              "window). Geometric: Gaudin's law (a_x - d)(a_y - d)/(p_x p_y). Fitted: the probability law of "
-              "each fitted Whiten-White model on this design (kinetic models have none). a = min(a_x, a_y) = " +
-              num(to_mm(a)) + " mm.";
+  f.caption =
+      "DEM: passes / attempts per class with 95 % Wilson intervals (attempts begun in the steady "
+      "window). Geometric: Gaudin's law (a_x - d)(a_y - d)/(p_x p_y). Fitted: the probability law of "
+      "each fitted Whiten-White model on this design (kinetic models have none). a = min(a_x, a_y) = " +
+      num(to_mm(a)) + " mm.";
   f.x_label = "relative size d/a (-)";
   f.y_label = "probability of passage per attempt p (-)";
   double xmax = 1.05;
@@ -121,9 +125,8 @@ Figure probability_figure(const ReportData& data, const DesignReport& d) {
     }
     f.series.push_back(std::move(s));
   };
-  curve(make("geometric (Gaudin)", SeriesKind::kLines, 1), [&](double dd) {
-    return process_models::GeometricProbability::probability(d.design, dd, {});
-  });
+  curve(make("geometric (Gaudin)", SeriesKind::kLines, 1),
+        [&](double dd) { return process_models::GeometricProbability::probability(d.design, dd, {}); });
   for (std::size_t k = 0; k < data.fits.size(); ++k) {
     const auto& fit = data.fits[k];
     if (!fit.entry.probability) continue;
@@ -140,10 +143,11 @@ Figure histogram_figure(const DesignReport& d) {
   f.id = "attempts-" + slug(d.name);
   f.section = "Attempt number at passage";
   f.title = "Attempt number at passage: " + d.name;
-  f.caption = "Points: undersize particles that passed at their k-th attempt (steady window). Lines: the "
-              "geometric law N (1 - p)^(k-1) p that independent attempts imply, with p = 1 / mean attempt "
-              "number at passage and N the number passed; the chi-square p-value tests the points against "
-              "it. Empty bins are not drawn (log scale).";
+  f.caption =
+      "Points: undersize particles that passed at their k-th attempt (steady window). Lines: the "
+      "geometric law N (1 - p)^(k-1) p that independent attempts imply, with p = 1 / mean attempt "
+      "number at passage and N the number passed; the chi-square p-value tests the points against "
+      "it. Empty bins are not drawn (log scale).";
   f.x_label = "attempt number at passage k (-)";
   f.y_label = "particles passed at attempt k (-)";
   f.log_y = true;
@@ -183,14 +187,26 @@ Figure partition_figure(const ReportData& data) {
   f.id = "partition";
   f.section = "Partition curves";
   f.title = "Partition curves to oversize (DEM)";
-  f.caption = "Reference stream: the oversize. E(d) = fraction of the class's feed that reports over the "
-              "discharge end = 1 - fraction passing, with the 95 % Wilson interval of the passed count; d50 is "
-              "where E = 0.5 (interpolated in ln d). Log size axis.";
+  f.caption =
+      "Reference stream: the oversize. E(d) = fraction of the class's feed that reports over the "
+      "discharge end = 1 - fraction passing, with the 95 % Wilson interval of the passed count; d50 is "
+      "where E = 0.5 (interpolated in ln d). Log size axis.";
   f.x_label = "particle diameter d (mm)";
   f.y_label = "partition to oversize E (-)";
   f.log_x = true;
   f.key = "bottom right";
   f.y_range = {{-0.02, 1.02}};
+  double lo = 0, hi = 0;
+  for (const auto& d : data.designs) {
+    for (const auto& c : d.classes) {
+      const double mm = to_mm(c.diameter);
+      if (std::find(f.x_tics.begin(), f.x_tics.end(), mm) == f.x_tics.end()) f.x_tics.push_back(mm);
+      lo = lo == 0 ? mm : std::min(lo, mm);
+      hi = std::max(hi, mm);
+    }
+  }
+  std::sort(f.x_tics.begin(), f.x_tics.end());
+  if (hi > 0) f.x_range = {{lo / 1.15, hi * 1.15}};
   for (std::size_t j = 0; j < data.designs.size(); ++j) {
     const auto& d = data.designs[j];
     Series s = make(d.name + ", d50 = " + num(to_mm(d.partition.d50)) + " mm", SeriesKind::kErrorLines,
@@ -207,9 +223,10 @@ Figure parity_figure(const ReportData& data) {
   f.id = "parity";
   f.section = "Model against DEM";
   f.title = "Parity: model against DEM, % passing per class";
-  f.caption = "Each point is one size class of one design. Fitted: the model with the parameters fitted to "
-              "all designs (from the fit file). Held out: leave-one-design-out predictions, the design left "
-              "out of the fit that predicts it. Points on the diagonal agree.";
+  f.caption =
+      "Each point is one size class of one design. Fitted: the model with the parameters fitted to "
+      "all designs (from the fit file). Held out: leave-one-design-out predictions, the design left "
+      "out of the fit that predicts it. Points on the diagonal agree.";
   f.x_label = "DEM passing (% of class feed)";
   f.y_label = "model passing (% of class feed)";
   f.x_range = {{-2.0, 102.0}};
@@ -222,8 +239,8 @@ Figure parity_figure(const ReportData& data) {
   for (std::size_t k = 0; k < data.fits.size(); ++k) {
     const auto& fit = data.fits[k];
     for (bool held : {false, true}) {
-      Series s = make(fit_label(fit) + (held ? " held out" : " fitted"), SeriesKind::kPoints,
-                      static_cast<int>(k));
+      Series s =
+          make(fit_label(fit) + (held ? " held out" : " fitted"), SeriesKind::kPoints, static_cast<int>(k));
       s.point = 2 * static_cast<int>(k) + (held ? 1 : 0);
       for (const auto& p : fit.parity)
         if (p.held_out == held) push(s, p.observed_percent, p.predicted_percent, NAN, NAN);

@@ -30,8 +30,8 @@ constexpr std::array<const char*, 8> kColors = {"#0072b2", "#d55e00", "#009e73",
                                                 "#e69f00", "#56b4e9", "#000000", "#7f7f7f"};
 // Filled circle, square, triangle, diamond, then open forms, inverted triangle, cross, plus.
 constexpr std::array<int, 10> kPoints = {7, 5, 9, 13, 6, 4, 8, 12, 11, 2};
-constexpr std::array<const char*, 8> kDashes = {"1",         "(10,6)",       "(3,4)",  "(12,4,3,4)",
-                                                "(12,4,3,4,3,4)", "(24,8)", "(6,10)", "(16,4,6,4)"};
+constexpr std::array<const char*, 8> kDashes = {
+    "1", "(10,6)", "(3,4)", "(12,4,3,4)", "(12,4,3,4,3,4)", "(24,8)", "(6,10)", "(16,4,6,4)"};
 
 template <class A>
 auto cycle(const A& table, int index) {
@@ -45,16 +45,28 @@ std::string number(double x) {
   return buf;
 }
 
-bool is_error_kind(SeriesKind k) { return k == SeriesKind::kErrorBars || k == SeriesKind::kErrorLines; }
+bool is_error_kind(SeriesKind k) {
+  return k == SeriesKind::kErrorBars || k == SeriesKind::kErrorLines;
+}
 
 std::string with_clause(const Series& s) {
   std::string style;
   switch (s.kind) {
-    case SeriesKind::kPoints: style = "points"; break;
-    case SeriesKind::kErrorBars: style = "yerrorbars"; break;
-    case SeriesKind::kErrorLines: style = "yerrorlines"; break;
-    case SeriesKind::kLines: style = "lines"; break;
-    case SeriesKind::kLinesPoints: style = "linespoints"; break;
+    case SeriesKind::kPoints:
+      style = "points";
+      break;
+    case SeriesKind::kErrorBars:
+      style = "yerrorbars";
+      break;
+    case SeriesKind::kErrorLines:
+      style = "yerrorlines";
+      break;
+    case SeriesKind::kLines:
+      style = "lines";
+      break;
+    case SeriesKind::kLinesPoints:
+      style = "linespoints";
+      break;
   }
   std::string w = "with " + style + " lc rgb '" + cycle(kColors, s.color) + "' lw 1.5";
   if (s.kind != SeriesKind::kPoints && s.kind != SeriesKind::kErrorBars)
@@ -152,8 +164,15 @@ std::string gnuplot_script(const Figure& f, const std::string& svg_path, const s
   } else {
     if (f.log_x) o << "set logscale x\n";
     if (f.log_y) o << "set logscale y\n";
-    if (f.x_range) o << "set xrange [" << number(f.x_range->first) << ":" << number(f.x_range->second) << "]\n";
-    if (f.y_range) o << "set yrange [" << number(f.y_range->first) << ":" << number(f.y_range->second) << "]\n";
+    if (f.x_range)
+      o << "set xrange [" << number(f.x_range->first) << ":" << number(f.x_range->second) << "]\n";
+    if (f.y_range)
+      o << "set yrange [" << number(f.y_range->first) << ":" << number(f.y_range->second) << "]\n";
+    if (!f.x_tics.empty()) {
+      o << "set xtics (";
+      for (std::size_t k = 0; k < f.x_tics.size(); ++k) o << (k ? ", " : "") << number(f.x_tics[k]);
+      o << ")\n";
+    }
     o << "plot ";
     for (std::size_t j = 0; j < drawn.size(); ++j) {
       const auto& s = f.series[drawn[j]];
@@ -194,7 +213,8 @@ GnuplotRenderer::~GnuplotRenderer() {
 
 std::string GnuplotRenderer::render(const Figure& f, const std::string& pdf_path) {
   const std::string stem = "fig" + std::to_string(++count_);
-  const fs::path script = work_ / (stem + ".gp"), svg = work_ / (stem + ".svg"), log = work_ / (stem + ".log");
+  const fs::path script = work_ / (stem + ".gp"), svg = work_ / (stem + ".svg"),
+                 log = work_ / (stem + ".log");
   {
     std::ofstream out(script, std::ios::binary | std::ios::trunc);
     out << gnuplot_script(f, svg.string(), pdf_path);
@@ -213,7 +233,8 @@ std::string GnuplotRenderer::render(const Figure& f, const std::string& pdf_path
   if (rc != 0) throw core::RuntimeFailure("cannot run gnuplot (" + executable_ + "): " + std::strerror(rc));
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw core::RuntimeFailure("waiting for gnuplot failed: " + std::string(std::strerror(errno)));
+    if (errno != EINTR)
+      throw core::RuntimeFailure("waiting for gnuplot failed: " + std::string(std::strerror(errno)));
   }
   const std::string messages = slurp(log);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)

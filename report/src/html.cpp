@@ -45,7 +45,9 @@ pre { background: #f5f5f5; border: 1px solid #ccc; padding: 0.6em; overflow-x: a
 @media print { body { max-width: none; } nav { display: none; } details { display: block; } }
 )";
 
-bool same_size(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
+bool same_size(double a, double b) {
+  return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
+}
 
 /// The diameters of every class of every design, ascending, duplicates merged.
 std::vector<double> all_diameters(const ReportData& data) {
@@ -58,7 +60,9 @@ std::vector<double> all_diameters(const ReportData& data) {
   return d;
 }
 
-std::string fit_name(const FitReport& f) { return html_escape(f.model) + " <span class=\"ci\">(" + html_escape(f.source) + ")</span>"; }
+std::string fit_name(const FitReport& f) {
+  return html_escape(f.model) + " <span class=\"ci\">(" + html_escape(f.source) + ")</span>";
+}
 
 void summary_section(std::ostringstream& o, const ReportData& data) {
   const auto sizes = all_diameters(data);
@@ -66,20 +70,23 @@ void summary_section(std::ostringstream& o, const ReportData& data) {
     << "<p class=\"note\">DEM passing per class over the steady window, with the 95 % Wilson interval of the "
        "passed count below each value. d50 and Ep are read from the DEM partition curve to the oversize "
        "(interpolated in ln d between classes; &ndash; where the curve does not bracket the level). "
-       "Open area = a<sub>x</sub> a<sub>y</sub> / ((a<sub>x</sub>+b<sub>x</sub>)(a<sub>y</sub>+b<sub>y</sub>)).</p>\n"
+       "Open area = a<sub>x</sub> a<sub>y</sub> / "
+       "((a<sub>x</sub>+b<sub>x</sub>)(a<sub>y</sub>+b<sub>y</sub>)).</p>\n"
     << "<div class=\"scroll\"><table id=\"summary-table\">\n<tr><th class=\"text\">design</th>"
-       "<th>aperture a<sub>x</sub> &times; a<sub>y</sub> (mm)</th><th>bars b<sub>x</sub> &times; b<sub>y</sub> (mm)</th>"
+       "<th>aperture a<sub>x</sub> &times; a<sub>y</sub> (mm)</th><th>bars b<sub>x</sub> &times; "
+       "b<sub>y</sub> (mm)</th>"
        "<th>a<sub>y</sub>/a<sub>x</sub> (-)</th><th>open area (%)</th><th>d50 (mm)</th><th>Ep (mm)</th>"
        "<th>imperfection (-)</th>";
   for (double d : sizes) o << "<th>passing, d = " << num(to_mm(d), "%.3g") << " mm (%)</th>";
   o << "</tr>\n";
   for (const auto& r : data.designs) {
     const auto& s = r.design;
-    o << "<tr><td class=\"text\">" << html_escape(r.name) << "</td><td>" << num(to_mm(s.aperture_x)) << " &times; "
-      << num(to_mm(s.aperture_y)) << "</td><td>" << num(to_mm(s.bar_x)) << " &times; " << num(to_mm(s.bar_y))
-      << "</td><td>" << num(s.shape_ratio(), "%.3g") << "</td><td>" << num(100.0 * s.open_area(), "%.1f")
-      << "</td><td>" << num(to_mm(r.partition.d50), "%.3g") << "</td><td>" << num(to_mm(r.partition.ep), "%.3g")
-      << "</td><td>" << num(r.partition.imperfection, "%.3g") << "</td>";
+    o << "<tr><td class=\"text\">" << html_escape(r.name) << "</td><td>" << num(to_mm(s.aperture_x))
+      << " &times; " << num(to_mm(s.aperture_y)) << "</td><td>" << num(to_mm(s.bar_x)) << " &times; "
+      << num(to_mm(s.bar_y)) << "</td><td>" << num(s.shape_ratio(), "%.3g") << "</td><td>"
+      << num(100.0 * s.open_area(), "%.1f") << "</td><td>" << num(to_mm(r.partition.d50), "%.3g")
+      << "</td><td>" << num(to_mm(r.partition.ep), "%.3g") << "</td><td>"
+      << num(r.partition.imperfection, "%.3g") << "</td>";
     for (double d : sizes) {
       const auto it = std::find_if(r.classes.begin(), r.classes.end(),
                                    [&](const ClassData& c) { return same_size(c.diameter, d); });
@@ -87,8 +94,8 @@ void summary_section(std::ostringstream& o, const ReportData& data) {
         o << "<td>&ndash;</td>";
         continue;
       }
-      o << "<td>" << num(it->percent_passing, "%.1f") << "<br><span class=\"ci\">[" << num(it->percent_ci.low, "%.1f")
-        << ", " << num(it->percent_ci.high, "%.1f") << "]</span></td>";
+      o << "<td>" << num(it->percent_passing, "%.1f") << "<br><span class=\"ci\">["
+        << num(it->percent_ci.low, "%.1f") << ", " << num(it->percent_ci.high, "%.1f") << "]</span></td>";
     }
     o << "</tr>\n";
   }
@@ -102,12 +109,12 @@ void summary_section(std::ostringstream& o, const ReportData& data) {
          "<th>95 % interval (-)</th><th>mean attempt at passage</th><th>geometric law p-value</th></tr>\n";
     const double a = limiting_aperture(r.design);
     for (const auto& c : r.classes) {
-      o << "<tr><td>" << num(to_mm(c.diameter), "%.4g") << "</td><td>" << num(c.diameter / a, "%.3f") << "</td><td>"
-        << num(c.fed_count, "%.0f") << "</td><td>" << num(c.passed_count, "%.0f") << "</td><td>"
-        << num(c.percent_passing, "%.2f") << "</td><td>[" << num(c.percent_ci.low, "%.2f") << ", "
-        << num(c.percent_ci.high, "%.2f") << "]</td><td>" << c.attempts << "</td><td>" << c.passes << "</td><td>"
-        << num(c.p_attempt, "%.4f") << "</td><td>[" << num(c.p_ci_low, "%.4f") << ", " << num(c.p_ci_high, "%.4f")
-        << "]</td><td>" << num(c.mean_attempts_to_pass, "%.3g") << "</td><td>"
+      o << "<tr><td>" << num(to_mm(c.diameter), "%.4g") << "</td><td>" << num(c.diameter / a, "%.3f")
+        << "</td><td>" << num(c.fed_count, "%.0f") << "</td><td>" << num(c.passed_count, "%.0f")
+        << "</td><td>" << num(c.percent_passing, "%.2f") << "</td><td>[" << num(c.percent_ci.low, "%.2f")
+        << ", " << num(c.percent_ci.high, "%.2f") << "]</td><td>" << c.attempts << "</td><td>" << c.passes
+        << "</td><td>" << num(c.p_attempt, "%.4f") << "</td><td>[" << num(c.p_ci_low, "%.4f") << ", "
+        << num(c.p_ci_high, "%.4f") << "]</td><td>" << num(c.mean_attempts_to_pass, "%.3g") << "</td><td>"
         << num(c.geometric_law_p_value, "%.3g") << "</td></tr>\n";
     }
     o << "</table></details>\n";
@@ -115,7 +122,8 @@ void summary_section(std::ostringstream& o, const ReportData& data) {
   o << "</section>\n";
 }
 
-void figure_sections(std::ostringstream& o, const std::vector<Figure>& figures, const std::vector<std::string>& svgs) {
+void figure_sections(std::ostringstream& o, const std::vector<Figure>& figures,
+                     const std::vector<std::string>& svgs) {
   std::string current;
   for (std::size_t i = 0; i < figures.size(); ++i) {
     const auto& f = figures[i];
@@ -135,24 +143,25 @@ void figure_sections(std::ostringstream& o, const std::vector<Figure>& figures, 
 
 void fit_sections(std::ostringstream& o, const ReportData& data) {
   o << "<section id=\"fits\">\n<h2>Fitted models</h2>\n";
-  if (data.fits.empty()) o << "<p class=\"note\">No fit files were given (<code>--fit FIT.json</code>).</p>\n";
+  if (data.fits.empty())
+    o << "<p class=\"note\">No fit files were given (<code>--fit FIT.json</code>).</p>\n";
   for (const auto& f : data.fits) {
     o << "<h3>" << fit_name(f) << "</h3>\n<p class=\"note\">R<sup>2</sup> " << num(f.r2, "%.4f") << ", RMSE "
-      << num(f.rmse_percentage_points, "%.3g") << " % points, AIC " << num(f.aic, "%.2f") << ", " << f.n_points
-      << " points, " << f.dof << " degrees of freedom; terms: ";
+      << num(f.rmse_percentage_points, "%.3g") << " % points, AIC " << num(f.aic, "%.2f") << ", "
+      << f.n_points << " points, " << f.dof << " degrees of freedom; terms: ";
     for (std::size_t k = 0; k < f.terms.size(); ++k) o << (k ? ", " : "") << html_escape(f.terms[k]);
     if (f.terms.empty()) o << "&ndash;";
-    o << "; written by sift " << (f.sift_version.empty() ? std::string("(unknown)") : html_escape(f.sift_version))
-      << ".</p>\n";
+    o << "; written by sift "
+      << (f.sift_version.empty() ? std::string("(unknown)") : html_escape(f.sift_version)) << ".</p>\n";
     if (!f.identifiable)
       o << "<p class=\"note warn\">The data do not determine every parameter (singular Jacobian): the "
            "intervals are not available.</p>\n";
     o << "<table><tr><th class=\"text\">parameter</th><th>value</th><th>standard error</th><th>"
       << num(100.0 * f.confidence, "%.0f") << " % interval</th><th class=\"text\">unit</th></tr>\n";
     for (const auto& p : f.parameters) {
-      o << "<tr><td class=\"text\">" << html_escape(p.name) << "</td><td>" << num(p.value, "%.5g") << "</td><td>"
-        << num(p.std_error, "%.3g") << "</td><td>[" << num(p.ci_low, "%.5g") << ", " << num(p.ci_high, "%.5g")
-        << "]</td><td class=\"text\">" << html_escape(p.unit) << "</td></tr>\n";
+      o << "<tr><td class=\"text\">" << html_escape(p.name) << "</td><td>" << num(p.value, "%.5g")
+        << "</td><td>" << num(p.std_error, "%.3g") << "</td><td>[" << num(p.ci_low, "%.5g") << ", "
+        << num(p.ci_high, "%.5g") << "]</td><td class=\"text\">" << html_escape(p.unit) << "</td></tr>\n";
     }
     o << "</table>\n";
   }
@@ -177,7 +186,8 @@ void fit_sections(std::ostringstream& o, const ReportData& data) {
       for (const auto& f : data.fits) {
         const auto it = std::find_if(f.leave_one_out.begin(), f.leave_one_out.end(),
                                      [&](const LeaveOneOutRow& l) { return l.design == d; });
-        o << "<td>" << (it == f.leave_one_out.end() ? std::string("&ndash;") : num(it->rmse_percentage_points, "%.3g"))
+        o << "<td>"
+          << (it == f.leave_one_out.end() ? std::string("&ndash;") : num(it->rmse_percentage_points, "%.3g"))
           << "</td>";
       }
       o << "</tr>\n";
@@ -192,8 +202,8 @@ void runs_section(std::ostringstream& o, const ReportData& data) {
   for (const auto& r : data.designs) {
     o << "<details><summary>" << html_escape(r.name) << " &mdash; " << html_escape(r.source) << "</summary>\n"
       << "<p class=\"note\">seed " << r.seed << ", time step " << num(r.time_step_s, "%.4g") << " s, run to "
-      << num(r.end_time_s, "%.4g") << " s, steady from " << num(r.steady_from_s, "%.4g") << " s, " << r.segments
-      << " deck segments, mass balance error " << num(r.mass_balance_error_kg, "%.3g")
+      << num(r.end_time_s, "%.4g") << " s, steady from " << num(r.steady_from_s, "%.4g") << " s, "
+      << r.segments << " deck segments, mass balance error " << num(r.mass_balance_error_kg, "%.3g")
       << " kg. The resolved case file:</p>\n<pre>" << html_escape(r.case_toml) << "</pre>\n</details>\n";
   }
   o << "</section>\n";
@@ -206,12 +216,23 @@ std::string html_escape(std::string_view text) {
   out.reserve(text.size() + text.size() / 8);
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -280,8 +301,9 @@ std::string assemble_html(const ReportData& data, const std::vector<Figure>& fig
     << "<title>sift report: " << data.designs.size() << " design" << (data.designs.size() == 1 ? "" : "s")
     << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n"
     << "<header>\n<h1>sift screening report</h1>\n<p class=\"meta\">sift " << html_escape(data.sift_version)
-    << " &middot; " << data.designs.size() << " DEM run" << (data.designs.size() == 1 ? "" : "s") << " &middot; "
-    << data.fits.size() << " fit file" << (data.fits.size() == 1 ? "" : "s") << "</p>\n</header>\n";
+    << " &middot; " << data.designs.size() << " DEM run" << (data.designs.size() == 1 ? "" : "s")
+    << " &middot; " << data.fits.size() << " fit file" << (data.fits.size() == 1 ? "" : "s")
+    << "</p>\n</header>\n";
 
   o << "<nav><ol><li><a href=\"#summary\">Summary per design</a></li>";
   std::string current;
@@ -290,7 +312,8 @@ std::string assemble_html(const ReportData& data, const std::vector<Figure>& fig
     current = f.section;
     o << "<li><a href=\"#" << html_escape(slug(current)) << "\">" << html_escape(current) << "</a></li>";
   }
-  o << "<li><a href=\"#fits\">Fitted models</a></li><li><a href=\"#leave-one-out\">Leave one design out</a></li>"
+  o << "<li><a href=\"#fits\">Fitted models</a></li><li><a href=\"#leave-one-out\">Leave one design "
+       "out</a></li>"
        "<li><a href=\"#runs\">Runs and case parameters</a></li></ol></nav>\n";
 
   summary_section(o, data);

@@ -26,13 +26,16 @@ void write_file(const fs::path& path, const std::string& text, const std::string
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
-  if (ec) throw core::RuntimeFailure("could not rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  if (ec)
+    throw core::RuntimeFailure("could not rename " + tmp.string() + " to " + path.string() + ": " +
+                               ec.message());
 }
 
 fs::path make_dir(const std::string& dir, const std::string& field) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) throw core::InputError(field, dir, "a folder that can be created and written");
+  if (ec || !fs::is_directory(dir))
+    throw core::InputError(field, dir, "a folder that can be created and written");
   return dir;
 }
 

@@ -165,7 +165,7 @@ TEST(DeckContact, SphereInASlotRestsOnTwoRims) {
   Engine e = make_engine(m, d, time_step(m, 2 * r), {0, 0, -kG});
   const auto& deck = std::get<PerforatedDeck>(e.deck());
   const double cx = deck.hole_x0(3) + 1.5 * kMm, cy = deck.hole_y0(7) + 3.0 * kMm;
-  const double h0 = std::sqrt(r * r - 1.5 * kMm * 1.5 * kMm);
+  const double h0 = std::sqrt(r * r - 1.4 * kMm * 1.4 * kMm);  // touching the nearer rim
   const Settled s = settle(e, {cx + 0.1 * kMm, cy, h0}, r, m, kSettleTime);
   EXPECT_EQ(s.touches, 2);
   EXPECT_NEAR(s.x.x, cx, 1e-9);

@@ -34,7 +34,12 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+// Through a stream: GCC 12 warns falsely (-Wrestrict) on the string concatenation here.
+std::string q(const fs::path& p) {
+  std::ostringstream s;
+  s << '\'' << p.string() << '\'';
+  return s.str();
+}
 
 class ReportEndToEnd : public ::testing::Test {
  protected:
@@ -45,7 +50,7 @@ class ReportEndToEnd : public ::testing::Test {
     for (const auto& d : sift::testing::synthetic_designs()) {
       const fs::path p = dir_ / (d.name + ".h5");
       sift::testing::write_synthetic_run(p.string(), d, 300, seed++);
-      runs_ += " " + q(p);
+      runs_.append(1, ' ').append(q(p));
     }
     fit_status_ = run("fit" + runs_ + " --model exponent-constant -o " + q(dir_ / "fit.json")).status;
   }
@@ -53,7 +58,8 @@ class ReportEndToEnd : public ::testing::Test {
 
   static Ran run(const std::string& args, const std::string& env = "") {
     static int calls = 0;  // test-local counter for unique capture files
-    const fs::path out = dir_ / ("out" + std::to_string(++calls)), err = dir_ / ("err" + std::to_string(calls));
+    const fs::path out = dir_ / ("out" + std::to_string(++calls)),
+                   err = dir_ / ("err" + std::to_string(calls));
     const std::string cmd = env + " \"" + SIFT_BINARY + "\" " + args + " > " + q(out) + " 2> " + q(err);
     const int raw = std::system(cmd.c_str());
     return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
@@ -89,7 +95,8 @@ TEST_F(ReportEndToEnd, PageRendersInChromium) {
   ASSERT_EQ(fit["leave_one_out"].size(), 3u);
 
   const fs::path html = dir_ / "report.html", csv = dir_ / "csv";
-  const auto r = run("report" + runs_ + " --fit " + q(dir_ / "fit.json") + " -o " + q(html) + " --pdf --csv " + q(csv));
+  const auto r =
+      run("report" + runs_ + " --fit " + q(dir_ / "fit.json") + " -o " + q(html) + " --pdf --csv " + q(csv));
   ASSERT_EQ(r.status, 0) << r.err;
   // Three designs: passing, along-deck, p per attempt and attempt histogram each, partition and parity.
   constexpr int kFigures = 14;
@@ -108,10 +115,12 @@ TEST_F(ReportEndToEnd, PageRendersInChromium) {
   const std::string flags = std::string(kChromium) +
                             " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
                             "--disable-background-networking --disable-component-update --disable-sync "
-                            "--user-data-dir=" + q(profile);
+                            "--user-data-dir=" +
+                            q(profile);
   const std::string url = "'file://" + html.string() + "'";
   int raw = std::system(("timeout 90 " + flags + " --enable-logging=stderr --v=0 --dump-dom " + url + " > " +
-                         q(dom) + " 2> " + q(log)).c_str());
+                         q(dom) + " 2> " + q(log))
+                            .c_str());
   ASSERT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0) << slurp(log);
   const std::string page = slurp(dom), messages = slurp(log);
 
@@ -147,7 +156,8 @@ TEST_F(ReportEndToEnd, PageRendersInChromium) {
 
   const fs::path png = dir_ / "out.png";
   raw = std::system(("cd " + q(dir_) + " && timeout 90 " + flags + " --screenshot=" + q(png) +
-                     " --window-size=1200,3000 " + url + " > /dev/null 2> " + q(log)).c_str());
+                     " --window-size=1200,3000 " + url + " > /dev/null 2> " + q(log))
+                        .c_str());
   ASSERT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0) << slurp(log);
   ASSERT_TRUE(fs::exists(png)) << slurp(log);
   const std::string image = slurp(png);

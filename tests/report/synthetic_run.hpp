@@ -23,8 +23,9 @@ struct SyntheticDesign {
 inline std::string synthetic_case(const SyntheticDesign& d) {
   const double pitch = d.aperture_x_mm + d.bar_x_mm;
   std::string t = "[deck]\nname = \"" + d.name + "\"\naperture_x_mm = " + std::to_string(d.aperture_x_mm) +
-                  "\naperture_y_mm = " + std::to_string(d.aperture_y_mm) + "\nbar_x_mm = " +
-                  std::to_string(d.bar_x_mm) + "\nbar_y_mm = " + std::to_string(d.bar_y_mm) +
+                  "\naperture_y_mm = " + std::to_string(d.aperture_y_mm) +
+                  "\nbar_x_mm = " + std::to_string(d.bar_x_mm) +
+                  "\nbar_y_mm = " + std::to_string(d.bar_y_mm) +
                   "\nlength_mm = 300\nwidth_mm = " + std::to_string(10 * pitch) +
                   "\nthickness_mm = 1.0\nincline_deg = 15\n";
   t += R"([vibration]
@@ -135,7 +136,9 @@ inline core::Case write_synthetic_run(const std::string& path, const SyntheticDe
 
 /// Three designs of the aperture-shape kind: a square, a slot along the flow and one across it.
 inline std::vector<SyntheticDesign> synthetic_designs() {
-  return {{"square", 3.5, 3.5, 3.0, 3.0}, {"slot-along", 3.5, 7.0, 3.0, 6.0}, {"slot-across", 7.0, 3.5, 6.0, 3.0}};
+  return {{"square", 3.5, 3.5, 3.0, 3.0},
+          {"slot-along", 3.5, 7.0, 3.0, 6.0},
+          {"slot-across", 7.0, 3.5, 6.0, 3.0}};
 }
 
 }  // namespace sift::testing

@@ -41,27 +41,29 @@ class ReportData : public ::testing::Test {
 fs::path ReportData::dir_;
 
 json geometric_fit() {
-  return {{"model", "geometric-constant"},
-          {"sift_version", "0.1.0"},
-          {"parameters",
-           {{"attempts_per_m", {{"value", 80.0}, {"std_error", 2.0}, {"ci_low", 76.0}, {"ci_high", 84.0}, {"unit", "1/m"}}}}},
-          {"confidence", 0.95},
-          {"r2", 0.97},
-          {"rmse_percentage_points", 3.1},
-          {"aic", -12.5},
-          {"n_points", 9},
-          {"dof", 8},
-          {"identifiable", true},
-          {"terms", {"overall"}},
-          {"leave_one_out",
-           {{{"design", "square"},
-             {"rmse_percentage_points", 4.0},
-             {"per_class", {{{"diameter_mm", 1.5}, {"observed_percent", 88.0}, {"predicted_percent", 85.0}}}}}}},
-          {"data",
-           {{{"design", "square"},
-             {"fitted_per_class",
-              {{{"diameter_mm", 1.5}, {"observed_percent", 88.0}, {"predicted_percent", 86.0}},
-               {{"diameter_mm", 2.0}, {"observed_percent", 70.0}, {"predicted_percent", nullptr}}}}}}}};
+  return {
+      {"model", "geometric-constant"},
+      {"sift_version", "0.1.0"},
+      {"parameters",
+       {{"attempts_per_m",
+         {{"value", 80.0}, {"std_error", 2.0}, {"ci_low", 76.0}, {"ci_high", 84.0}, {"unit", "1/m"}}}}},
+      {"confidence", 0.95},
+      {"r2", 0.97},
+      {"rmse_percentage_points", 3.1},
+      {"aic", -12.5},
+      {"n_points", 9},
+      {"dof", 8},
+      {"identifiable", true},
+      {"terms", {"overall"}},
+      {"leave_one_out",
+       {{{"design", "square"},
+         {"rmse_percentage_points", 4.0},
+         {"per_class", {{{"diameter_mm", 1.5}, {"observed_percent", 88.0}, {"predicted_percent", 85.0}}}}}}},
+      {"data",
+       {{{"design", "square"},
+         {"fitted_per_class",
+          {{{"diameter_mm", 1.5}, {"observed_percent", 88.0}, {"predicted_percent", 86.0}},
+           {{"diameter_mm", 2.0}, {"observed_percent", 70.0}, {"predicted_percent", nullptr}}}}}}}};
 }
 
 TEST_F(ReportData, PassingAndIntervalsFromCounts) {
@@ -190,7 +192,8 @@ TEST_F(ReportData, UnreadableFilesNameThemselves) {
 
 TEST_F(ReportData, FiguresCoverEveryDesignAndAreNonEmpty) {
   const std::string fit_path = write("fit.json", geometric_fit().dump());
-  const auto data = report::load_report_data({run("square"), run("slot-along"), run("slot-across")}, {fit_path});
+  const auto data =
+      report::load_report_data({run("square"), run("slot-along"), run("slot-across")}, {fit_path});
   const auto figures = report::build_figures(data);
   // Passing, along-deck, p per attempt and attempts per design; the partition and the parity plot.
   ASSERT_EQ(figures.size(), 4u * 3u + 2u);
@@ -206,7 +209,9 @@ TEST_F(ReportData, FiguresCoverEveryDesignAndAreNonEmpty) {
       }
     }
     for (std::size_t k = 0; k < figures.size(); ++k) {
-      if (&figures[k] != &f) EXPECT_NE(figures[k].id, f.id);
+      if (&figures[k] != &f) {
+        EXPECT_NE(figures[k].id, f.id);
+      }
     }
   }
   EXPECT_EQ(figures.back().id, "parity");
@@ -247,7 +252,8 @@ TEST(ReportCsv, QuotesAndEmptyCells) {
   std::ostringstream out;
   report::write_csv(f, out);
   EXPECT_EQ(out.str(),
-            "series,d (mm),\"passing, per class (%)\",\"passing, per class (%) low\",\"passing, per class (%) high\"\n"
+            "series,d (mm),\"passing, per class (%)\",\"passing, per class (%) low\",\"passing, per class "
+            "(%) high\"\n"
             "\"a \"\"b\"\"\",1.5,90,85,95\n\"a \"\"b\"\"\",2,70,,\n");
   EXPECT_EQ(report::slug("Slot along (3:1)"), "slot-along-3-1");
   EXPECT_EQ(report::slug("***"), "design");

@@ -53,7 +53,7 @@ TEST(InlineSvg, PrologueGoneIdsAndReferencesPrefixed) {
   EXPECT_NE(out.find("url(#f3-c1)"), std::string::npos);
   EXPECT_NE(out.find("<title>Passing &lt;&amp;&gt; &#39;x&#39;</title>"), std::string::npos);
   EXPECT_NE(out.find("<title>gnuplot_plot_1</title>"), std::string::npos);  // only the document title
-  EXPECT_NE(out.find("grid=id='no'"), std::string::npos);  // not an attribute: left alone
+  EXPECT_NE(out.find("grid=id='no'"), std::string::npos);                   // not an attribute: left alone
   EXPECT_NE(out.find("id=\"f3-gnuplot_plot_1-2\""), std::string::npos) << "a repeated id made unique";
 }
 

@@ -56,10 +56,15 @@ class Engine {
   bool alive(std::size_t i) const { return !dead_[i]; }
   std::size_t live_count() const { return particles_.size() - dead_count_; }
 
-  /// Advances by one time step.
+  /// Advances by one time step. Afterwards velocities lag half a step behind the positions (leapfrog
+  /// form of velocity Verlet) until synchronize(); positions, loads and counts are current.
   void step();
+  /// Completes the velocities (the pending half kick); the next step then starts with a half kick.
+  void synchronize();
+  /// Runs `steps` steps and synchronizes the velocities.
   void run(std::int64_t steps) {
     for (std::int64_t k = 0; k < steps; ++k) step();
+    synchronize();
   }
   /// Rebuilds the neighbour list now (sorting and compacting slots). Checkpoints call it so that a
   /// resumed run continues from exactly the same lists as the uninterrupted one.
@@ -67,16 +72,29 @@ class Engine {
 
   const Particles& particles() const { return particles_; }
   /// Direct access for setting up states (tests, `sift contact`); call rebuild() after moving spheres.
-  Particles& mutable_particles() { return particles_; }
+  Particles& mutable_particles() {
+    synchronize();
+    return particles_;
+  }
   const Deck& deck() const { return deck_; }
   const EngineConfig& config() const { return config_; }
   double time() const { return time_; }
   std::int64_t step_count() const { return steps_; }
   void set_clock(double time, std::int64_t steps) { time_ = time; steps_ = steps; }
   /// Between steps: change the time step, gravity or the deck motion (e.g. settle, then vibrate).
-  void set_time_step(double dt) { config_.time_step = dt; }
-  void set_gravity(const Vec3& g) { config_.gravity = g; }
-  void set_motion(const DeckMotion& m) { config_.motion = m; forces_valid_ = false; }
+  void set_time_step(double dt) {
+    synchronize();
+    config_.time_step = dt;
+  }
+  void set_gravity(const Vec3& g) {
+    synchronize();
+    config_.gravity = g;
+  }
+  void set_motion(const DeckMotion& m) {
+    synchronize();
+    config_.motion = m;
+    forces_valid_ = false;
+  }
   StepCounts counts() const { return counts_; }
   Vec3 deck_displacement() const { return config_.motion.displacement(time_); }
   Vec3 deck_velocity() const { return config_.motion.velocity(time_); }
@@ -112,6 +130,7 @@ class Engine {
   std::size_t dead_count_ = 0;
   bool dirty_ = true;          // structure changed: rebuild before the next force evaluation
   bool forces_valid_ = false;  // loads belong to the current positions
+  bool synced_ = true;         // velocities are at the same time as the positions (no pending half kick)
   int threads_ = 1;
   double time_ = 0;
   std::int64_t steps_ = 0;

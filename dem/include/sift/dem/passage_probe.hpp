@@ -19,8 +19,9 @@
 //   static:                  amplitude 0 (the deck at rest), otherwise the case's vibration.
 //
 // A trial ends when the sphere passes (centre below z = -t - R in the deck frame), leaves over the
-// discharge end (y > L), or is stopped unresolved: after `max_attempts` failed attempts, or `max_time_s`
-// after its release. Stopped and departed trials count as not passed.
+// discharge end (y > L), or is stopped unresolved: after `max_attempts` failed attempts, `max_time_s`
+// after its release, or (static deck) once at rest on it. Stopped and departed trials count as not
+// passed.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -38,7 +39,11 @@ struct PassageProbeOptions {
   int threads = 1;                 // engine threads (results do not depend on it)
   std::int32_t max_attempts = 20;  // a trial stops after this many failed attempts
   double max_time_s = 1.0;         // ... or this long after its release
-  bool keep_trials = false;        // fill PassageResult::trials_detail
+  // On a static deck only: a sphere touching the deck slower than rest_speed for rest_time is at rest
+  // (on a bar, or seated in a hole) and can no longer pass: it is stopped then rather than at max_time_s.
+  double rest_speed_m_s = 1e-3;
+  double rest_time_s = 0.02;
+  bool keep_trials = false;  // fill PassageResult::trials_detail
 };
 
 enum class TrialOutcome : std::uint8_t {

@@ -40,8 +40,8 @@ struct ClassData {
 
 /// A fitted model evaluated on one design with that design's feed and segments.
 struct ModelOnDesign {
-  std::size_t fit = 0;                              // index into ReportData::fits
-  std::vector<double> percent_passing;              // per class of the design's feed
+  std::size_t fit = 0;                                  // index into ReportData::fits
+  std::vector<double> percent_passing;                  // per class of the design's feed
   std::vector<std::vector<double>> along_deck_percent;  // per class, per segment
 };
 
@@ -51,7 +51,7 @@ struct DesignReport {
   core::ScreenDesign design;
   core::Feed feed;
   int segments = 1;
-  std::vector<ClassData> classes;  // in feed order
+  std::vector<ClassData> classes;              // in feed order
   process_models::PartitionSummary partition;  // of the DEM partition to oversize
   std::vector<ModelOnDesign> models;           // one per fit, in fit order
   // The run itself.
@@ -108,11 +108,13 @@ struct ReportData {
 FitReport parse_fit(const std::string& text, const std::string& source);
 
 /// One design from one run, with every fit evaluated on it (fits' indices are their positions).
-DesignReport gather_design(const core::RunData& run, const std::string& source, const std::vector<FitReport>& fits);
+DesignReport gather_design(const core::RunData& run, const std::string& source,
+                           const std::vector<FitReport>& fits);
 
 /// Reads every run file (core::read_run) and fit file; an unreadable or malformed file is a
 /// core::InputError naming it.
-ReportData load_report_data(const std::vector<std::string>& run_paths, const std::vector<std::string>& fit_paths);
+ReportData load_report_data(const std::vector<std::string>& run_paths,
+                            const std::vector<std::string>& fit_paths);
 
 /// The smaller aperture side, the one that bounds the largest sphere that can pass (m).
 inline double limiting_aperture(const core::ScreenDesign& d) {

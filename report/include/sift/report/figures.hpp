@@ -35,10 +35,11 @@ struct Figure {
   std::string id;       // file-name safe, unique in the report: "passing-square"
   std::string section;  // the report section it belongs to
   std::string title;
-  std::string caption;  // what is shown, what the intervals are
+  std::string caption;           // what is shown, what the intervals are
   std::string x_label, y_label;  // with units
   bool log_x = false, log_y = false;
   std::optional<std::pair<double, double>> x_range, y_range;
+  std::vector<double> x_tics;     // explicit major tics (a log axis over less than a decade has too few)
   std::string key = "top right";  // gnuplot key placement
   std::vector<Series> series;
 

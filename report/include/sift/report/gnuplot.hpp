@@ -33,7 +33,7 @@ class GnuplotRenderer {
   const std::string& executable() const { return executable_; }
 
  private:
-  std::string executable_;     // resolved path
+  std::string executable_;      // resolved path
   std::filesystem::path work_;  // private temporary folder, removed by the destructor
   int count_ = 0;               // figures drawn, to name the temporary files
 };

@@ -1,0 +1,197 @@
+// End to end: `sift simulate` on a tiny screen, then `sift attempts`. Checks the exact mass balance,
+// determinism for a seed and thread count, that a run killed with SIGKILL and resumed gives the same
+// run-file contents as an uninterrupted one, and that bad input exits with status 2.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "sift/core/run_file.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kTinyCase = R"([deck]
+name = "tiny"
+aperture_x_mm = 3.5
+aperture_y_mm = 3.5
+bar_x_mm = 3.0
+bar_y_mm = 3.0
+length_mm = 52
+width_mm = 13
+thickness_mm = 1.0
+incline_deg = 15
+[vibration]
+amplitude_mm = 1.0
+frequency_hz = 20
+angle_deg = 45
+[material]
+density_kg_m3 = 2500
+young_pa = 1e7
+poisson = 0.29
+sliding_friction = 0.3
+rolling_friction = 0.002
+damping_s = 5.85e-5
+[deck_contact]
+sliding_friction = 0.3
+rolling_friction = 0.002
+damping_s = 5.85e-5
+[feed]
+rate_kg_s = 0.004
+diameters_mm = [2.0, 3.0, 4.0]
+mass_fractions = [0.4, 0.3, 0.3]
+zone_length_mm = 15
+drop_height_mm = 8
+[run]
+end_time_s = 0.4
+steady_from_s = 0.1
+snapshot_every_s = 0.05
+checkpoint_every_s = 0.05
+seed = 7
+)";
+
+class Simulate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sift-sim-" + std::to_string(getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "tiny.toml") << kTinyCase;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  int sift(const std::string& args, std::string* out = nullptr) {
+    const std::string cmd = std::string("cd '") + dir_.string() + "' && OMP_WAIT_POLICY=passive '" + SIFT_BINARY +
+                            "' " + args + " > out.txt 2> err.txt";
+    const int raw = std::system(cmd.c_str());
+    if (out) {
+      std::ifstream in(dir_ / "out.txt");
+      std::stringstream ss;
+      ss << in.rdbuf();
+      *out = ss.str();
+    }
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+};
+
+// Field by field (the structs have padding), with exact floating-point equality: bit-identical runs.
+bool same(const sift::core::FeedEvent& a, const sift::core::FeedEvent& b) {
+  return a.time_s == b.time_s && a.particle == b.particle && a.size_class == b.size_class && a.y == b.y &&
+         a.mass_kg == b.mass_kg;
+}
+bool same(const sift::core::AttemptEvent& a, const sift::core::AttemptEvent& b) {
+  return a.time_s == b.time_s && a.particle == b.particle && a.size_class == b.size_class && a.x == b.x &&
+         a.y == b.y && a.z == b.z && a.normal_speed == b.normal_speed && a.tangential_speed == b.tangential_speed &&
+         a.attempt_number == b.attempt_number && a.outcome == b.outcome;
+}
+bool same(const sift::core::OutflowEvent& a, const sift::core::OutflowEvent& b) {
+  return a.time_s == b.time_s && a.particle == b.particle && a.size_class == b.size_class && a.y == b.y &&
+         a.mass_kg == b.mass_kg && a.fed_time_s == b.fed_time_s && a.attempts == b.attempts && a.kind == b.kind;
+}
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (!same(a[k], b[k])) return false;
+  return true;
+}
+
+void expect_same_run(const std::string& a, const std::string& b) {
+  EXPECT_TRUE(same_bytes(sift::core::read_feed_events(a), sift::core::read_feed_events(b)));
+  EXPECT_TRUE(same_bytes(sift::core::read_attempt_events(a), sift::core::read_attempt_events(b)));
+  EXPECT_TRUE(same_bytes(sift::core::read_outflow_events(a), sift::core::read_outflow_events(b)));
+  const auto ra = sift::core::read_run(a), rb = sift::core::read_run(b);
+  ASSERT_EQ(ra.summary.size(), rb.summary.size());
+  for (std::size_t k = 0; k < ra.summary.size(); ++k) {
+    EXPECT_EQ(ra.summary[k].on_deck_count, rb.summary[k].on_deck_count);
+    EXPECT_EQ(ra.summary[k].undersize_count, rb.summary[k].undersize_count);
+  }
+}
+
+TEST_F(Simulate, MassBalanceIsExactAndAttemptsReportTheKeys) {
+  ASSERT_EQ(sift("simulate tiny.toml -o run.h5 --threads 2"), 0);
+  std::string out;
+  ASSERT_EQ(sift("attempts run.h5 --json", &out), 0);
+  const auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j.at("mass_balance_error_kg").get<double>(), 0.0);
+  ASSERT_EQ(j.at("classes").size(), 3u);
+  std::int64_t fed = 0, passed = 0;
+  for (const auto& c : j.at("classes")) {
+    for (const char* key : {"diameter_mm", "fed_count", "fed_mass_kg", "passed_count", "passed_mass_kg",
+                            "percent_passing", "attempts", "p_single_attempt", "p_ci_low", "p_ci_high",
+                            "mean_attempts_to_pass", "attempts_per_m", "along_deck_fraction"})
+      EXPECT_TRUE(c.contains(key)) << key;
+    fed += c.at("fed_count").get<std::int64_t>();
+    passed += c.at("passed_count").get<std::int64_t>();
+    EXPECT_EQ(c.at("along_deck_fraction").size(), 10u);
+  }
+  EXPECT_GT(fed, 50);
+  EXPECT_GT(passed, 0);  // the fine class passes within the run
+  // The 4 mm class is larger than the 3.5 mm aperture: it can never pass.
+  EXPECT_EQ(j.at("classes")[2].at("passed_count").get<std::int64_t>(), 0);
+  EXPECT_TRUE(fs::exists(dir_ / "run.xdmf"));  // ParaView sidecar
+}
+
+TEST_F(Simulate, SameSeedAndThreadsGiveIdenticalRuns) {
+  ASSERT_EQ(sift("simulate tiny.toml -o a.h5 --threads 2 --end-time 0.2"), 0);
+  ASSERT_EQ(sift("simulate tiny.toml -o b.h5 --threads 2 --end-time 0.2"), 0);
+  expect_same_run(path("a.h5"), path("b.h5"));
+  ASSERT_EQ(sift("simulate tiny.toml -o c.h5 --threads 2 --end-time 0.2 --seed 8"), 0);
+  EXPECT_FALSE(same_bytes(sift::core::read_feed_events(path("a.h5")), sift::core::read_feed_events(path("c.h5"))));
+}
+
+TEST_F(Simulate, KilledRunResumesToTheUninterruptedResult) {
+  ASSERT_EQ(sift("simulate tiny.toml -o whole.h5 --threads 2"), 0);
+  // Start the same run and kill it hard once its first checkpoint is published.
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ASSERT_EQ(chdir(dir_.c_str()), 0);
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    execl(SIFT_BINARY, SIFT_BINARY, "simulate", "tiny.toml", "-o", "cut.h5", "--threads", "2", "--quiet",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(dir_ / "cut.h5") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));  // let it run past the checkpoint
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(fs::exists(dir_ / "cut.h5"));
+  const bool killed = WIFSIGNALED(status);
+  // The published file is a complete run file as of its last checkpoint.
+  EXPECT_LE(sift::core::read_run(path("cut.h5")).end_time_s, 0.4 + 1e-9);
+  ASSERT_EQ(sift("simulate tiny.toml -o cut.h5 --threads 2 --resume"), 0);
+  expect_same_run(path("whole.h5"), path("cut.h5"));
+  if (!killed) GTEST_SKIP() << "the run finished before the kill; resume of a finished run was checked";
+}
+
+TEST_F(Simulate, BadInputExitsWithTwo) {
+  EXPECT_EQ(sift("simulate missing.toml -o x.h5"), 2);
+  std::ofstream(dir_ / "bad.toml") << std::string(kTinyCase).replace(std::string(kTinyCase).find("bar_x_mm = 3.0"),
+                                                                         14, "bar_x_mm = -3.0");
+  EXPECT_EQ(sift("simulate bad.toml -o x.h5"), 2);
+  std::ifstream err(dir_ / "err.txt");
+  std::stringstream ss;
+  ss << err.rdbuf();
+  EXPECT_NE(ss.str().find("deck.bar_x_mm"), std::string::npos) << ss.str();
+  EXPECT_EQ(sift("simulate tiny.toml -o x.h5 --threads 0"), 2);
+  EXPECT_EQ(sift("attempts missing.h5"), 2);
+}
+
+}  // namespace
