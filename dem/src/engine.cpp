@@ -41,6 +41,10 @@ Engine::Engine(const EngineConfig& config, Deck deck) : config_(config), deck_(s
 
 void Engine::add(const ParticleInit& p) {
   particles_.add(p);
+  // Between steps velocities lag half a step (leapfrog) and the next step kicks by a whole dt: a sphere
+  // added then gets its velocity of half a step earlier, v - g dt/2 in free flight (it is added without
+  // contacts), so that it moves exactly as one present from the start would.
+  if (!synced_) particles_.v.back() -= (0.5 * config_.time_step) * config_.gravity;
   config_.box.wrap_position(particles_.x.back());
   dead_.push_back(0);
   dirty_ = true;
@@ -222,12 +226,13 @@ void Engine::compute_forces_with(const D& deck) {
       const int nt = deck.touches(xi - deck_shift, ri, touch);
       if (nt > 0 || p.deck_touches[i] > 0) {  // most spheres are off the deck: leave their history alone
         DeckHistory& dh = p.deck_history[i];
-        bool used[DeckHistory::kSlots] = {};
+        std::int64_t keys[kMaxDeckTouches];
+        int slot_of[kMaxDeckTouches];
+        for (int q = 0; q < nt; ++q) keys[q] = touch[q].feature;
+        dh.assign(keys, nt, slot_of);
         for (int q = 0; q < nt; ++q) {
-          TangentialHistory* h = dh.find_or_claim(touch[q].feature);
           TangentialHistory spare;
-          if (h) used[h - dh.h] = true;
-          else h = &spare;  // more simultaneous features than slots: this one gets no memory
+          TangentialHistory* h = slot_of[q] >= 0 ? &dh.h[slot_of[q]] : &spare;
           const Vec3 vrel = contact_velocity(vi, wi, ri, deck_vel, Vec3{}, 0.0, touch[q].normal);
           const ContactResult c =
               resolve_contact(deck_law, *h, touch[q].normal, touch[q].overlap, p.sqrt_radius[i], vrel, dt);
@@ -235,8 +240,6 @@ void Engine::compute_forces_with(const D& deck) {
           li.torque += ri * c.torque_dir;
           li.rolling += rolling_moment(deck_law.rolling, ri, c.normal_force);
         }
-        for (int s = 0; s < DeckHistory::kSlots; ++s)
-          if (!used[s]) dh.feature[s] = 0;
         p.deck_touches[i] = static_cast<std::uint8_t>(nt);
         deck_contacts += nt;
       }

@@ -205,8 +205,7 @@ struct Push {
   double max_slope = 0;
   double first = 0, last = 0, max_force = 0;
 };
-Push push(const ScreenDesign& d, double r, Vec3 from, Vec3 to, int steps) {
-  const Material m = frictionless(0.0);
+Push push(const ScreenDesign& d, double r, Vec3 from, Vec3 to, int steps, const Material& m = frictionless(0.0)) {
   const double dt = 1e-6;
   Engine e = make_engine(m, d, dt, {0, 0, 0});
   const Vec3 v = (1.0 / (steps * dt)) * (to - from);
@@ -270,6 +269,27 @@ TEST(DeckContact, PushedAcrossAHoleCornerTheForceIsContinuousAndNotDoubled) {
   const double x0 = deck.hole_x0(3), y0 = deck.hole_y0(10);
   check_push(d, r, xi0, {x0 - 0.2 * kMm, y0 - 0.2 * kMm, z}, {x0 + 0.2 * kMm, y0 + 0.2 * kMm, z});
   check_push(d, r, xi0, {x0 - 0.2 * kMm, y0 - 0.06 * kMm, z}, {x0 + 0.2 * kMm, y0 + 0.06 * kMm, z});
+}
+
+// With friction the sphere slides at the Coulomb limit, mu_s F_n along the path. Crossing the rim edge
+// moves its contact from the top-face feature to the wall feature: the wall contact inherits the face's
+// tangential history, so friction carries on instead of dropping to zero for the many steps its spring
+// would need to build up again (a drop of ~mu_s = 30 % of the force in one step). Bound: the normal
+// force's own continuity bound (above, 4.5 % per 1e-8 m step) plus the friction's share of it and the
+// slope of friction build-up at the very start (xi_s grows by 1e-8 m per step towards
+// xi_s,max = mu_s 1.2 xi0: about 1.2 % of F per step): 10 % of the plate force per step.
+TEST(DeckContact, FrictionCarriesOverARimEdge) {
+  const ScreenDesign d = design(3.5 * kMm, 3.5 * kMm, 1.0 * kMm);
+  const PerforatedDeck deck(d);
+  Material m = frictionless(0.0);
+  m.surface.sliding_friction = 0.3;
+  const double r = 1.0 * kMm, xi0 = 1e-6, z = r - xi0;
+  const double x0 = deck.hole_x0(3), y = deck.hole_y0(10) + 1.75 * kMm;
+  const double flat = 2.0 / 3.0 * m.effective_modulus() * std::sqrt(r) * xi0 * std::sqrt(xi0);
+  const Push p = push(d, r, {x0 - 0.2 * kMm, y, z}, {x0 + 0.2 * kMm, y, z}, kPushSteps, m);
+  const double step = 0.4 * kMm / kPushSteps;
+  EXPECT_GT(p.max_force, flat * 1.04);  // friction acts: the total exceeds the normal force alone
+  EXPECT_LE(p.max_slope * step, 0.10 * flat) << "force jump between consecutive steps";
 }
 
 }  // namespace

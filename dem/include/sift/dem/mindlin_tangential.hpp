@@ -2,9 +2,10 @@
 // Tangential contact force of the reference paper, eq. 4 (Mindlin-Deresiewicz, Coulomb limited):
 //   F_s = -mu_s |F_n| [1 - (1 - min(xi_s, xi_s,max) / xi_s,max)^{3/2}] xi_s_hat,
 //   xi_s,max = mu_s (2 - sigma) / (2 (1 - sigma)) xi_n.
-// xi_s is the contact's accumulated tangential displacement (its history). Each step it is turned into
-// the current tangent plane (keeping its length: the contact surface rotates with the pair, the spring
-// does not shrink), incremented by v_t dt and capped at xi_s,max, at which the force reaches mu_s |F_n|.
+// xi_s is the contact's accumulated tangential displacement (its history). Each step it is projected onto
+// the current tangent plane (DESIGN.md §3; the normal turns by a tiny angle per step, so the projection
+// shortens it only at second order), incremented by v_t dt and capped at xi_s,max, at which the force
+// reaches mu_s |F_n|.
 #include <cmath>
 
 #include "sift/core/vec3.hpp"
@@ -28,25 +29,23 @@ inline Vec3 mindlin_tangential_force(const MindlinTangentialParams& p, Tangentia
                                      const Vec3& tangential_velocity, double overlap, double normal_force,
                                      double dt) {
   Vec3 xi = h.xi;
-  const double old2 = norm2(xi);
-  xi -= dot(xi, n) * n;  // into the current tangent plane
-  const double new2 = norm2(xi);
-  if (new2 > 0.0) xi *= std::sqrt(old2 / new2);
+  xi -= dot(xi, n) * n;  // onto the current tangent plane
   xi += tangential_velocity * dt;
   const double xi_max = p.sliding_friction * p.ratio * overlap;
-  double len = norm(xi);
+  const double len = norm(xi);
   if (len == 0.0 || xi_max <= 0.0) {
     h.xi = (xi_max <= 0.0) ? Vec3{} : xi;
     return {};
   }
-  if (len > xi_max) {
-    xi *= xi_max / len;
-    len = xi_max;
+  const double inv_len = 1.0 / len;
+  if (len >= xi_max) {  // sliding: xi is capped and the full Coulomb force acts
+    h.xi = xi * (xi_max * inv_len);
+    return xi * (-p.sliding_friction * normal_force * inv_len);
   }
   h.xi = xi;
-  const double u = 1.0 - len / xi_max;                 // in [0, 1)
-  const double mobilised = 1.0 - u * std::sqrt(u);     // 1 - (1 - xi/xi_max)^{3/2}
-  return xi * (-p.sliding_friction * normal_force * mobilised / len);
+  const double u = 1.0 - len / xi_max;              // in (0, 1]
+  const double mobilised = 1.0 - u * std::sqrt(u);  // 1 - (1 - xi/xi_max)^{3/2}
+  return xi * (-p.sliding_friction * normal_force * mobilised * inv_len);
 }
 
 }  // namespace sift::dem

@@ -22,17 +22,37 @@ struct DeckHistory {
   std::int64_t feature[kSlots] = {0, 0, 0, 0};  // 0: free slot
   TangentialHistory h[kSlots];
 
-  /// The slot for `key`, or a free one claimed for it; nullptr only if all are taken by other features.
-  TangentialHistory* find_or_claim(std::int64_t key) {
-    int free_slot = -1;
-    for (int s = 0; s < kSlots; ++s) {
-      if (feature[s] == key) return &h[s];
-      if (feature[s] == 0 && free_slot < 0) free_slot = s;
+  /// Assigns a slot to each of this step's features (-1: none left) and frees the slots of features no
+  /// longer touched. A feature touched for the first time inherits the history of a feature that was
+  /// touched last step and no longer is: a sphere sliding from the top face over a rim edge onto a hole
+  /// wall keeps its tangential spring, so friction does not drop to zero at the edge.
+  void assign(const std::int64_t* keys, int n, int* slot_of) {
+    bool used[kSlots] = {};
+    for (int q = 0; q < n; ++q) {
+      slot_of[q] = -1;
+      for (int s = 0; s < kSlots; ++s)
+        if (feature[s] == keys[q]) {
+          slot_of[q] = s;
+          used[s] = true;
+        }
     }
-    if (free_slot < 0) return nullptr;
-    feature[free_slot] = key;
-    h[free_slot] = {};
-    return &h[free_slot];
+    for (int q = 0; q < n; ++q) {
+      if (slot_of[q] >= 0) continue;
+      int vanished = -1, free_slot = -1;
+      for (int s = 0; s < kSlots; ++s) {
+        if (used[s]) continue;
+        if (feature[s] != 0 && vanished < 0) vanished = s;
+        if (feature[s] == 0 && free_slot < 0) free_slot = s;
+      }
+      const int s = vanished >= 0 ? vanished : free_slot;
+      if (s < 0) continue;  // more simultaneous features than slots: this one gets no memory
+      if (vanished < 0) h[s] = {};
+      feature[s] = keys[q];
+      used[s] = true;
+      slot_of[q] = s;
+    }
+    for (int s = 0; s < kSlots; ++s)
+      if (!used[s]) feature[s] = 0;
   }
 };
 
