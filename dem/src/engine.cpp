@@ -72,9 +72,9 @@ void Engine::rebuild() {
   particles_.permute(order_);
   dead_.assign(live, 0);
   dead_count_ = 0;
-  std::swap(list_, old_list_);
+  list_.touching_pairs(carried_);  // the histories to carry, before the list is rebuilt
   list_.build(particles_, config_.box, config_.skin);
-  list_.carry_history(old_list_, new_of_old_);
+  list_.restore_pairs(carried_, new_of_old_);
 
   // Ghost slots per thread: the j beyond the thread's range that its pairs reach.
   const auto offsets = list_.offsets();
@@ -329,7 +329,7 @@ std::size_t Engine::memory_bytes() const {
                       sizeof(double) +
                   p.id.capacity() * 8 + p.size_class.capacity() * 4 + p.deck_touches.capacity() +
                   p.deck_history.capacity() * sizeof(DeckHistory) + dead_.capacity();
-  b += list_.memory_bytes() + old_list_.memory_bytes();
+  b += list_.memory_bytes() + carried_.capacity() * sizeof(NeighborList::TouchingPair);
   for (const auto& g : ghosts_) b += g.slot.capacity() * 4 + g.load.capacity() * sizeof(Load);
   return b;
 }

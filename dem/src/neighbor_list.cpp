@@ -147,25 +147,29 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
   x_build_.assign(p.x.begin(), p.x.end());
 }
 
-void NeighborList::carry_history(const NeighborList& old, std::span<const std::uint32_t> new_of_old) {
-  const std::size_t n_old = old.offsets_.empty() ? 0 : old.offsets_.size() - 1;
-  for (std::size_t i_old = 0; i_old < n_old; ++i_old) {
-    for (std::uint32_t k = old.offsets_[i_old]; k < old.offsets_[i_old + 1]; ++k) {
-      if (!old.touching_[k]) continue;
-      std::uint32_t a = new_of_old[i_old], b = new_of_old[old.neighbor_[k]];
-      if (a == kRemoved || b == kRemoved) continue;
-      Vec3 xi = old.history_[k].xi;
-      if (a > b) {  // the pair is now stored under the other sphere: its displacement is the opposite
-        std::swap(a, b);
-        xi = -xi;
-      }
-      const auto begin = neighbor_.begin() + offsets_[a], end = neighbor_.begin() + offsets_[a + 1];
-      const auto it = std::lower_bound(begin, end, b);
-      if (it != end && *it == b) {
-        const auto slot = static_cast<std::size_t>(it - neighbor_.begin());
-        history_[slot].xi = xi;
-        touching_[slot] = 1;
-      }
+void NeighborList::touching_pairs(std::vector<TouchingPair>& out) const {
+  out.clear();
+  const std::size_t n = offsets_.empty() ? 0 : offsets_.size() - 1;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k)
+      if (touching_[k]) out.push_back({static_cast<std::uint32_t>(i), neighbor_[k], history_[k].xi});
+}
+
+void NeighborList::restore_pairs(std::span<const TouchingPair> pairs, std::span<const std::uint32_t> new_of_old) {
+  for (const TouchingPair& e : pairs) {
+    std::uint32_t a = new_of_old[e.i], b = new_of_old[e.j];
+    if (a == kRemoved || b == kRemoved) continue;
+    Vec3 xi = e.xi;
+    if (a > b) {  // the pair is now stored under the other sphere: its displacement is the opposite
+      std::swap(a, b);
+      xi = -xi;
+    }
+    const auto begin = neighbor_.begin() + offsets_[a], end = neighbor_.begin() + offsets_[a + 1];
+    const auto it = std::lower_bound(begin, end, b);
+    if (it != end && *it == b) {
+      const auto slot = static_cast<std::size_t>(it - neighbor_.begin());
+      history_[slot].xi = xi;
+      touching_[slot] = 1;
     }
   }
 }

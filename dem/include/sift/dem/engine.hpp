@@ -125,7 +125,8 @@ class Engine {
   EngineConfig config_;
   Deck deck_;
   Particles particles_;
-  NeighborList list_, old_list_;
+  NeighborList list_;
+  std::vector<NeighborList::TouchingPair> carried_;  // scratch: histories carried through a rebuild
   std::vector<std::uint8_t> dead_;
   std::size_t dead_count_ = 0;
   bool dirty_ = true;          // structure changed: rebuild before the next force evaluation

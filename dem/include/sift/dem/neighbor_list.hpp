@@ -45,9 +45,16 @@ class NeighborList {
   /// Builds the list for the particles as they are now (all live).
   void build(const Particles& p, const Periodicity& box, double skin);
 
-  /// Copies the histories of touching pairs from `old`, whose particle slot s is now slot new_of_old[s]
-  /// (kRemoved for particles that are gone).
-  void carry_history(const NeighborList& old, std::span<const std::uint32_t> new_of_old);
+  /// A touching pair and its tangential history, to carry through a rebuild.
+  struct TouchingPair {
+    std::uint32_t i, j;
+    Vec3 xi;
+  };
+  /// The touching pairs of the current list (slots as they are now).
+  void touching_pairs(std::vector<TouchingPair>& out) const;
+  /// Gives the rebuilt list the histories of `pairs`, whose slot s is now slot new_of_old[s] (kRemoved
+  /// for particles that are gone).
+  void restore_pairs(std::span<const TouchingPair> pairs, std::span<const std::uint32_t> new_of_old);
   static constexpr std::uint32_t kRemoved = 0xffffffffu;
 
   /// True when a particle has moved more than half the skin since the build.

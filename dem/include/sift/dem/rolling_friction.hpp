@@ -22,8 +22,9 @@ inline double rolling_moment(const RollingFrictionParams& p, double radius, doub
 
 /// Applies a rolling moment M (N m) over a time h to the spin w of a sphere with inverse inertia inv_i.
 inline void apply_rolling_moment(Vec3& w, double moment, double inv_inertia, double h) {
+  if (moment == 0.0) return;  // no contact this step: spare the square root
   const double spin = norm(w);
-  if (spin == 0.0 || moment == 0.0) return;
+  if (spin == 0.0) return;
   const double drop = std::min(moment * inv_inertia * h, spin);
   w *= (spin - drop) / spin;
 }
