@@ -48,8 +48,13 @@ Engine bed(int n, int threads) {
   for (int k = 0; k < 8; ++k)
     for (int j = 0; j < rows; ++j)
       for (int i = 0; i < 12 && id < n; ++i, ++id)
-        e.add({{(i + 0.5) * a + u(rng), (j + 0.5) * a + u(rng), (k + 0.6) * a}, {}, {}, (1.5e-3 + 0.5e-3 * (id % 6)) * 0.5,
-               2500, static_cast<std::uint64_t>(id), 0});
+        e.add({{(i + 0.5) * a + u(rng), (j + 0.5) * a + u(rng), (k + 0.6) * a},
+               {},
+               {},
+               (1.5e-3 + 0.5e-3 * (id % 6)) * 0.5,
+               2500,
+               static_cast<std::uint64_t>(id),
+               0});
   e.run(20000);  // fall and settle into a bed
   return e;
 }

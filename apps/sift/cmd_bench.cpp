@@ -40,7 +40,8 @@ void run(BenchFlags& f) {
     throw core::InputError("--particles", std::to_string(f.o.particles), "[6, 50000000]");
   if (f.o.steps < 1 || f.o.steps > 1'000'000'000)
     throw core::InputError("--steps", std::to_string(f.o.steps), "[1, 1e9]");
-  if (f.o.threads < 1 || f.o.threads > 1024) throw core::InputError("--threads", std::to_string(f.o.threads), "[1, 1024]");
+  if (f.o.threads < 1 || f.o.threads > 1024)
+    throw core::InputError("--threads", std::to_string(f.o.threads), "[1, 1024]");
   f.o.apertures = f.deck == "apertures";
   const auto r = dem::run_bench(f.o, isatty(2));
   nlohmann::json j;
@@ -49,7 +50,8 @@ void run(BenchFlags& f) {
   j["contacts_per_particle_min"] = r.contacts_per_particle_min;
   j["contacts_per_particle_max"] = r.contacts_per_particle_max;
   j["peak_memory_bytes"] = peak_memory_bytes();
-  j["engine_memory_bytes_per_particle"] = static_cast<double>(r.engine_memory_bytes) / static_cast<double>(r.particles);
+  j["engine_memory_bytes_per_particle"] =
+      static_cast<double>(r.engine_memory_bytes) / static_cast<double>(r.particles);
   j["threads"] = r.threads;
   j["time_step_s"] = r.time_step_s;
   j["particles"] = r.particles;
@@ -68,9 +70,10 @@ void run(BenchFlags& f) {
               static_cast<long long>(r.steps), r.threads, f.deck.c_str());
   std::printf("  %.4g particle-steps/s  (%.3g s timed, %.3g s settle + warm-up)\n", r.particle_steps_per_s,
               r.wall_time_s, r.setup_time_s);
-  std::printf("  %.3g contacts per particle (%.3g .. %.3g), %.3g neighbours per particle, %lld neighbour builds\n",
-              r.contacts_per_particle, r.contacts_per_particle_min, r.contacts_per_particle_max,
-              r.neighbors_per_particle, static_cast<long long>(r.neighbor_builds));
+  std::printf(
+      "  %.3g contacts per particle (%.3g .. %.3g), %.3g neighbours per particle, %lld neighbour builds\n",
+      r.contacts_per_particle, r.contacts_per_particle_min, r.contacts_per_particle_max,
+      r.neighbors_per_particle, static_cast<long long>(r.neighbor_builds));
   std::printf("  peak memory %.1f MB, engine %.0f B per particle\n", peak_memory_bytes() / 1e6,
               static_cast<double>(r.engine_memory_bytes) / static_cast<double>(r.particles));
 }

@@ -38,8 +38,9 @@ void run_contact(const ContactOptions& o) {
   check(o.rolling >= 0 && o.rolling <= 1, "--rolling-friction", o.rolling, "[0, 1]");
   check(o.time_step >= 0, "--time-step-s", o.time_step, "[0, inf) (0: automatic)");
   const bool wants_target = o.target_restitution >= 0;
-  if (wants_target) check(o.target_restitution > 0 && o.target_restitution <= 1, "--target-restitution",
-                          o.target_restitution, "(0, 1]");
+  if (wants_target)
+    check(o.target_restitution > 0 && o.target_restitution <= 1, "--target-restitution", o.target_restitution,
+          "(0, 1]");
 
   dem::ImpactSetup s;
   s.material.young_pa = o.young;
@@ -73,12 +74,14 @@ void run_contact(const ContactOptions& o) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }
-  if (wants_target) std::printf("damping_s (for e = %.4g): %.6g s\n", o.target_restitution, s.material.surface.damping_s);
-  std::printf("impact on a %s: d = %.4g mm, v = %.4g m/s, angle = %.4g deg\n", o.against.c_str(), o.diameter_mm,
-              o.speed, o.angle_deg);
+  if (wants_target)
+    std::printf("damping_s (for e = %.4g): %.6g s\n", o.target_restitution, s.material.surface.damping_s);
+  std::printf("impact on a %s: d = %.4g mm, v = %.4g m/s, angle = %.4g deg\n", o.against.c_str(),
+              o.diameter_mm, o.speed, o.angle_deg);
   std::printf("  contact duration      %.6g s   (undamped Hertz: %.6g s)\n", r.contact_duration_s,
               r.hertz_contact_duration_s);
-  std::printf("  peak normal force     %.6g N\n  max overlap           %.6g m\n", r.peak_force_n, r.max_overlap_m);
+  std::printf("  peak normal force     %.6g N\n  max overlap           %.6g m\n", r.peak_force_n,
+              r.max_overlap_m);
   std::printf("  normal restitution    %.6g\n", r.restitution_normal);
   std::printf("  rebound tangential v  %.6g m/s\n  rebound spin          %.6g rad/s\n",
               r.rebound_tangential_velocity_m_s, r.rebound_angular_velocity_rad_s);
@@ -89,7 +92,8 @@ void run_contact(const ContactOptions& o) {
 
 void add_contact_command(CLI::App& app) {
   auto o = std::make_shared<ContactOptions>();
-  auto* c = app.add_subcommand("contact", "Simulate one impact: restitution, duration, peak force, time step");
+  auto* c =
+      app.add_subcommand("contact", "Simulate one impact: restitution, duration, peak force, time step");
   c->add_option("--against", o->against, "wall or sphere")->check(CLI::IsMember({"wall", "sphere"}));
   c->add_option("--diameter-mm", o->diameter_mm, "sphere diameter (mm)");
   c->add_option("--speed-m-s", o->speed, "approach speed (m/s)");
@@ -101,7 +105,8 @@ void add_contact_command(CLI::App& app) {
   c->add_option("--damping-s", o->damping, "normal damping gamma_n (s)");
   c->add_option("--sliding-friction", o->sliding, "mu_s");
   c->add_option("--rolling-friction", o->rolling, "mu_r");
-  c->add_option("--target-restitution", o->target_restitution, "find the gamma_n that gives this restitution");
+  c->add_option("--target-restitution", o->target_restitution,
+                "find the gamma_n that gives this restitution");
   c->add_option("--time-step-s", o->time_step, "time step (s; default t_c/2000)");
   c->add_flag("--json", o->json, "print one JSON document");
   c->callback([o] { run_contact(*o); });

@@ -27,10 +27,12 @@ struct SimulateOptions {
 };
 
 void run(const SimulateOptions& o) {
-  if (o.threads < 1 || o.threads > 1024) throw core::InputError("--threads", std::to_string(o.threads), "[1, 1024]");
+  if (o.threads < 1 || o.threads > 1024)
+    throw core::InputError("--threads", std::to_string(o.threads), "[1, 1024]");
   core::Case c = core::load_case(o.case_path);
   if (o.end_time) {
-    if (!(*o.end_time > 0 && *o.end_time <= 1e6)) throw core::InputError("--end-time", std::to_string(*o.end_time), "(0, 1e6] s");
+    if (!(*o.end_time > 0 && *o.end_time <= 1e6))
+      throw core::InputError("--end-time", std::to_string(*o.end_time), "(0, 1e6] s");
     c.run.end_time_s = *o.end_time;
   }
   if (o.seed) c.run.seed = *o.seed;
@@ -66,7 +68,8 @@ void run(const SimulateOptions& o) {
     const double wall = std::chrono::duration<double>(now - wall0).count();
     const double done = (p.time_s - t0) / std::max(1e-12, p.end_time_s - t0);
     const double eta = done > 0 ? wall * (1 - done) / done : 0;
-    std::fprintf(stderr, "\rt = %.3f / %.3f s | on deck %zu | passed %lld | oversize %lld | fed %lld | ETA %.0f s   ",
+    std::fprintf(stderr,
+                 "\rt = %.3f / %.3f s | on deck %zu | passed %lld | oversize %lld | fed %lld | ETA %.0f s   ",
                  p.time_s, p.end_time_s, p.on_deck, static_cast<long long>(p.passed),
                  static_cast<long long>(p.oversize), static_cast<long long>(p.fed), eta);
   };
@@ -74,8 +77,8 @@ void run(const SimulateOptions& o) {
   out->finish();
   if (tty) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::fprintf(stderr, "sift simulate: %s written (%.3f s simulated in %.1f s wall, %d threads)\n", o.output.c_str(),
-               sim->time(), wall, o.threads);
+  std::fprintf(stderr, "sift simulate: %s written (%.3f s simulated in %.1f s wall, %d threads)\n",
+               o.output.c_str(), sim->time(), wall, o.threads);
 }
 
 }  // namespace

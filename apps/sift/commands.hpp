@@ -14,7 +14,4 @@ void add_predict_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_passage_command(CLI::App& app);
 
-
-
-
 }  // namespace sift::app

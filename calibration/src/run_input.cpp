@@ -10,7 +10,7 @@ namespace sift::calibration {
 DesignData from_run(const core::RunData& run, const std::string& source) {
   DesignData d;
   d.design = run.config.design;
-  d.name = d.design.name.empty() ? std::filesystem::path(source).stem().string() : d.design.name;
+  d.name = core::design_label(run, source);
   d.design.name = d.name;
   d.source = source;
   d.feed = run.config.feed;

@@ -1,5 +1,7 @@
 #include "sift/core/case.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -7,7 +9,6 @@
 #include <optional>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "sift/core/contact_time.hpp"
 #include "sift/core/errors.hpp"
@@ -41,8 +42,10 @@ class TableReader {
     }
     const auto& node = *table_->get(key);
     std::optional<double> v;
-    if (auto f = node.value_exact<double>()) v = *f;
-    else if (auto i = node.value_exact<int64_t>()) v = static_cast<double>(*i);
+    if (auto f = node.value_exact<double>())
+      v = *f;
+    else if (auto i = node.value_exact<int64_t>())
+      v = static_cast<double>(*i);
     if (!v) throw InputError(field, describe(node), "a number in " + range(lo, hi, lo_open, hi_open));
     const bool bad = !std::isfinite(*v) || (lo_open ? *v <= lo : *v < lo) || (hi_open ? *v >= hi : *v > hi);
     if (bad) throw InputError(field, fmt_num(*v), range(lo, hi, lo_open, hi_open));
@@ -84,8 +87,10 @@ class TableReader {
     for (size_t k = 0; k < arr->size(); ++k) {
       const auto& node = *arr->get(k);
       std::optional<double> v;
-      if (auto f = node.value_exact<double>()) v = *f;
-      else if (auto i = node.value_exact<int64_t>()) v = static_cast<double>(*i);
+      if (auto f = node.value_exact<double>())
+        v = *f;
+      else if (auto i = node.value_exact<int64_t>())
+        v = static_cast<double>(*i);
       const std::string item = field + "[" + std::to_string(k) + "]";
       if (!v) throw InputError(item, describe(node), allowed);
       if (!std::isfinite(*v) || (lo_open ? *v <= lo : *v < lo) || *v > hi)
@@ -99,7 +104,8 @@ class TableReader {
     if (!table_) return;
     for (const auto& [k, v] : *table_) {
       const std::string key(k.str());
-      if (!used_.count(key)) throw InputError(name_ + "." + key, describe(v), "no such key in [" + name_ + "]");
+      if (!used_.count(key))
+        throw InputError(name_ + "." + key, describe(v), "no such key in [" + name_ + "]");
     }
   }
 
@@ -116,8 +122,10 @@ class TableReader {
     if (node.is_table()) return "(a table)";
     if (node.is_array()) return "(an array)";
     node.visit([&](auto&& v) {
-      if constexpr (toml::is_string<decltype(v)>) os << '"' << v.get() << '"';
-      else if constexpr (toml::is_value<decltype(v)>) os << v.get();
+      if constexpr (toml::is_string<decltype(v)>)
+        os << '"' << v.get() << '"';
+      else if constexpr (toml::is_value<decltype(v)>)
+        os << v.get();
     });
     return os.str();
   }
@@ -156,10 +164,10 @@ void read_deck(const toml::table& root, Case& c) {
   const double n = d.width / d.pitch_x();
   const double nearest = std::max(1.0, std::round(n));
   if (std::abs(n - nearest) > 1e-6 * nearest) {
-    throw InputError("deck.width_mm", fmt_num(width_mm),
-                     "a whole multiple of the pitch aperture_x_mm + bar_x_mm = " +
-                         fmt_num(units::to_mm(d.pitch_x())) + " mm (nearest: " +
-                         fmt_num(units::to_mm(nearest * d.pitch_x())) + " mm)");
+    throw InputError(
+        "deck.width_mm", fmt_num(width_mm),
+        "a whole multiple of the pitch aperture_x_mm + bar_x_mm = " + fmt_num(units::to_mm(d.pitch_x())) +
+            " mm (nearest: " + fmt_num(units::to_mm(nearest * d.pitch_x())) + " mm)");
   }
   r.reject_unknown();
 }
@@ -206,7 +214,8 @@ void read_feed(const toml::table& root, Case& c) {
   }
   double sum = 0;
   for (double x : w) sum += x;
-  if (std::abs(sum - 1.0) > 1e-6) throw InputError("feed.mass_fractions", "(sum " + fmt_num(sum) + ")", "a sum of 1");
+  if (std::abs(sum - 1.0) > 1e-6)
+    throw InputError("feed.mass_fractions", "(sum " + fmt_num(sum) + ")", "a sum of 1");
   f.classes.clear();
   for (size_t k = 0; k < d.size(); ++k) {
     if (k > 0 && d[k] <= d[k - 1])
@@ -214,7 +223,8 @@ void read_feed(const toml::table& root, Case& c) {
                        "increasing diameters (greater than " + fmt_num(d[k - 1]) + ")");
     f.classes.push_back({units::from_mm(d[k]), w[k]});
   }
-  f.zone_start = units::from_mm(r.number("zone_start_mm", 0, units::to_mm(c.design.length), false).value_or(0.0));
+  f.zone_start =
+      units::from_mm(r.number("zone_start_mm", 0, units::to_mm(c.design.length), false).value_or(0.0));
   f.zone_length = units::from_mm(
       r.number("zone_length_mm", 0, units::to_mm(c.design.length), false, true).value_or(50.0));
   if (f.zone_start + f.zone_length > c.design.length * (1 + 1e-12))
@@ -235,14 +245,16 @@ void read_run(const toml::table& root, Case& c) {
   run.max_impact_speed_m_s = r.number("max_impact_speed_m_s", 0, 100, false, true).value_or(1.0);
   run.skin = units::from_mm(r.number("skin_mm", 0, 100, false, true).value_or(0.5));
   run.segments = static_cast<int>(r.integer("segments", 1, 10000, false).value_or(10));
-  run.seed = static_cast<std::uint64_t>(r.integer("seed", 0, std::numeric_limits<int64_t>::max(), false).value_or(1));
+  run.seed = static_cast<std::uint64_t>(
+      r.integer("seed", 0, std::numeric_limits<int64_t>::max(), false).value_or(1));
   const auto limits = time_step_limits(c.material, smallest_diameter(c.feed), run.max_impact_speed_m_s);
   if (auto dt = r.number("time_step_s", 0, kInf, false, true)) {
     if (*dt > limits.stability) {
       throw InputError("run.time_step_s", fmt_num(*dt),
                        "at most the stability limit " + fmt_num(limits.stability) +
-                           " s (Hertz contact time " + fmt_num(limits.contact_time) + " s / 10, Rayleigh time " +
-                           fmt_num(limits.rayleigh) + " s / 2); recommended " + fmt_num(limits.recommended) + " s");
+                           " s (Hertz contact time " + fmt_num(limits.contact_time) +
+                           " s / 10, Rayleigh time " + fmt_num(limits.rayleigh) + " s / 2); recommended " +
+                           fmt_num(limits.recommended) + " s");
     }
     run.time_step_s = *dt;
   } else {
@@ -272,9 +284,11 @@ Case parse_case(const std::string& toml_text, const std::string& origin) {
   } catch (const toml::parse_error& e) {
     std::ostringstream where;
     where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
-    throw InputError(where.str(), "(TOML syntax)", std::string("valid TOML: ") + std::string(e.description()));
+    throw InputError(where.str(), "(TOML syntax)",
+                     std::string("valid TOML: ") + std::string(e.description()));
   }
-  static const std::set<std::string> kSections = {"deck", "vibration", "material", "deck_contact", "feed", "run"};
+  static const std::set<std::string> kSections = {"deck",         "vibration", "material",
+                                                  "deck_contact", "feed",      "run"};
   for (const auto& [k, v] : root) {
     if (!kSections.count(std::string(k.str())))
       throw InputError(std::string(k.str()), "(unknown section)",

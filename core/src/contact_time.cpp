@@ -23,8 +23,7 @@ double hertz_peak_overlap(double effective_modulus, double reduced_radius, doubl
   return std::pow(5.0 * reduced_mass * speed * speed / (4.0 * k), 0.4);
 }
 
-double hertz_peak_force(double effective_modulus, double reduced_radius, double reduced_mass,
-                        double speed) {
+double hertz_peak_force(double effective_modulus, double reduced_radius, double reduced_mass, double speed) {
   const double k = stiffness(effective_modulus, reduced_radius);
   return k * std::pow(hertz_peak_overlap(effective_modulus, reduced_radius, reduced_mass, speed), 1.5);
 }
@@ -38,8 +37,8 @@ TimeStepLimits time_step_limits(const Material& material, double smallest_diamet
   const double r = 0.5 * smallest_diameter;
   const double m = material.sphere_mass(smallest_diameter);
   TimeStepLimits l{};
-  l.contact_time = hertz_contact_time(material.effective_modulus(), 0.5 * r, 0.5 * m,
-                                      std::max(impact_speed, 1e-3));
+  l.contact_time =
+      hertz_contact_time(material.effective_modulus(), 0.5 * r, 0.5 * m, std::max(impact_speed, 1e-3));
   l.rayleigh = rayleigh_time(material, r);
   l.recommended = std::min(l.contact_time / 50.0, 0.2 * l.rayleigh);
   l.stability = std::min(l.contact_time / 10.0, 0.5 * l.rayleigh);

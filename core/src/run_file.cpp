@@ -811,4 +811,8 @@ RunData read_run(const std::string& path) {
   return r;
 }
 
+std::string design_label(const RunData& run, const std::string& source) {
+  return run.config.design.name.empty() ? std::filesystem::path(source).stem().string() : run.config.design.name;
+}
+
 }  // namespace sift::core

@@ -22,9 +22,10 @@ void AttemptTracker::open(State& s, double time, std::uint64_t id, std::int32_t 
   e.outcome = core::AttemptOutcome::kOpen;
 }
 
-void AttemptTracker::observe(double time, std::uint64_t id, std::int32_t size_class, const Vec3& x, const Vec3& v,
-                             double radius, std::int64_t hole, std::vector<AttemptEvent>& done) {
-  const double lowest = x.z - radius;  // height of the lowest point above the top plane
+void AttemptTracker::observe(double time, std::uint64_t id, std::int32_t size_class, const Vec3& x,
+                             const Vec3& v, double radius, std::int64_t hole,
+                             std::vector<AttemptEvent>& done) {
+  const double lowest = x.z - radius;               // height of the lowest point above the top plane
   if (id >= state_.size() && lowest > 0.0) return;  // never near the deck yet: no state needed
   State& s = at(id);
   if (!s.open) {

@@ -47,12 +47,16 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
   if (o.apertures) {
     core::ScreenDesign d;
     // Holes smaller than the smallest sphere, so that the bed stays and every floor contact is resolved
-    // against the hole lattice (faces, rim edges, corners): pitch 2.5 mm = 65 mm / 26.
+    // against the hole lattice (faces, rim edges, corners): pitch 2.5 mm = 65 mm / 26 across, and along
+    // Y the pitch nearest 2.5 mm that tiles the periodic length, so the lattice is seamless across it.
     d.aperture_x = d.aperture_y = 1.4e-3;
-    d.bar_x = d.bar_y = 1.1e-3;
+    d.bar_x = 1.1e-3;
+    d.bar_y = cfg.box.y / std::round(cfg.box.y / 2.5e-3) - d.aperture_y;
     d.width = cfg.box.x;
-    d.length = 1e9;  // the bed is periodic in Y: the plate has no ends within reach
     d.thickness = 1e-3;
+    // The plate's ends must be out of reach of the periodic bed: it sits far inside a very long plate.
+    d.length = 1e9;
+    cfg.deck_origin = {0.0, -1000.0 * d.pitch_y(), 0.0};
     deck = PerforatedDeck(d);
   }
   Engine e(cfg, deck);
@@ -65,7 +69,13 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
       for (int i = 0; i < nx && id < o.particles; ++i, ++id) {
         const int cls = static_cast<int>(id % 6);  // equal numbers per class
         const Vec3 x{(i + 0.5) * a + jitter(rng), (j + 0.5) * a + jitter(rng), (k + 1.5) * a + jitter(rng)};
-        e.add({x, {0, 0, -0.5}, {}, 0.5 * kDiameters[cls], m.density_kg_m3, static_cast<std::uint64_t>(id), cls});
+        e.add({x,
+               {0, 0, -0.5},
+               {},
+               0.5 * kDiameters[cls],
+               m.density_kg_m3,
+               static_cast<std::uint64_t>(id),
+               cls});
       }
   auto run_for = [&](double seconds, const char* phase) {
     const auto n = static_cast<std::int64_t>(std::llround(seconds / e.config().time_step));
@@ -76,8 +86,8 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
     }
   };
   // The settled, warmed bed depends only on these: a stored one is reused when they match.
-  const std::string key = "sift-bench-v2 " + std::to_string(o.particles) + " " + std::to_string(o.apertures) + " " +
-                          std::to_string(o.settle_time) + " " + std::to_string(o.warm_time) + " " +
+  const std::string key = "sift-bench-v2 " + std::to_string(o.particles) + " " + std::to_string(o.apertures) +
+                          " " + std::to_string(o.settle_time) + " " + std::to_string(o.warm_time) + " " +
                           std::to_string(o.settle_step);
   bool loaded = false;
   if (!o.state_file.empty()) {
@@ -103,7 +113,8 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
       w.put_string(key);
       e.save(w);
       std::ofstream out(o.state_file, std::ios::binary);
-      out.write(reinterpret_cast<const char*>(w.bytes().data()), static_cast<std::streamsize>(w.bytes().size()));
+      out.write(reinterpret_cast<const char*>(w.bytes().data()),
+                static_cast<std::streamsize>(w.bytes().size()));
     }
   }
   e.set_time_step(o.time_step);

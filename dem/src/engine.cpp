@@ -169,7 +169,7 @@ void Engine::compute_forces_with(const D& deck) {
   const ContactLaw pair_law = config_.pair_law, deck_law = config_.deck_law;
   const Periodicity box = config_.box;
   const double dt = config_.time_step;
-  const Vec3 deck_shift = deck_displacement();
+  const Vec3 deck_shift = deck_displacement() + config_.deck_origin;
   const Vec3 deck_vel = deck_velocity();
   std::int64_t pair_contacts = 0, deck_contacts = 0;
   bool wrong_team = false;
@@ -267,7 +267,8 @@ std::vector<Engine::PairHistory> Engine::pair_histories() const {
 void Engine::restore_pair_histories(std::span<const PairHistory> h) {
   if (dirty_ || list_.offsets().empty()) rebuild();
   std::unordered_map<std::uint64_t, std::uint32_t> slot_of;
-  for (std::size_t i = 0; i < particles_.size(); ++i) slot_of[particles_.id[i]] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    slot_of[particles_.id[i]] = static_cast<std::uint32_t>(i);
   const auto offsets = list_.offsets();
   const auto nbr = list_.neighbors();
   auto hist = list_.history();
@@ -313,7 +314,8 @@ void Engine::load(StateReader& in) {
   config_.motion = in.get<DeckMotion>();
   const bool valid = in.get<bool>();
   const bool synced = in.get<bool>();
-  particles_.for_each_array([&](auto& a) { a = in.get_vector<typename std::decay_t<decltype(a)>::value_type>(); });
+  particles_.for_each_array(
+      [&](auto& a) { a = in.get_vector<typename std::decay_t<decltype(a)>::value_type>(); });
   dead_.assign(particles_.size(), 0);
   dead_count_ = 0;
   rebuild();  // the saved slots are already in cell order: this reproduces the saved list exactly
@@ -324,11 +326,12 @@ void Engine::load(StateReader& in) {
 
 std::size_t Engine::memory_bytes() const {
   const auto& p = particles_;
-  std::size_t b = (p.x.capacity() + p.v.capacity() + p.w.capacity()) * sizeof(Vec3) + p.load.capacity() * sizeof(Load) +
-                  (p.radius.capacity() + p.sqrt_radius.capacity() + p.inv_mass.capacity() + p.inv_inertia.capacity()) *
-                      sizeof(double) +
-                  p.id.capacity() * 8 + p.size_class.capacity() * 4 + p.deck_touches.capacity() +
-                  p.deck_history.capacity() * sizeof(DeckHistory) + dead_.capacity();
+  std::size_t b =
+      (p.x.capacity() + p.v.capacity() + p.w.capacity()) * sizeof(Vec3) + p.load.capacity() * sizeof(Load) +
+      (p.radius.capacity() + p.sqrt_radius.capacity() + p.inv_mass.capacity() + p.inv_inertia.capacity()) *
+          sizeof(double) +
+      p.id.capacity() * 8 + p.size_class.capacity() * 4 + p.deck_touches.capacity() +
+      p.deck_history.capacity() * sizeof(DeckHistory) + dead_.capacity();
   b += list_.memory_bytes() + carried_.capacity() * sizeof(NeighborList::TouchingPair);
   for (const auto& g : ghosts_) b += g.slot.capacity() * 4 + g.load.capacity() * sizeof(Load);
   return b;

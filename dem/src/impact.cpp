@@ -16,7 +16,8 @@ ImpactResult simulate_impact(const ImpactSetup& s) {
   const double reduced_radius = s.against_sphere ? 0.5 * r : r;
   const double reduced_mass = s.against_sphere ? 0.5 * mass : mass;
   ImpactResult out;
-  out.hertz_contact_duration_s = core::hertz_contact_time(m.effective_modulus(), reduced_radius, reduced_mass, s.speed);
+  out.hertz_contact_duration_s =
+      core::hertz_contact_time(m.effective_modulus(), reduced_radius, reduced_mass, s.speed);
   out.recommended_time_step_s = core::time_step_limits(m, s.diameter, s.speed).recommended;
   const double dt = s.time_step > 0 ? s.time_step : out.hertz_contact_duration_s / 2000.0;
   out.time_step_used_s = dt;
@@ -50,7 +51,8 @@ ImpactResult simulate_impact(const ImpactSetup& s) {
   for (std::int64_t k = 0; k < limit; ++k) {
     engine.step();
     const auto& p = engine.particles();
-    const bool touching = s.against_sphere ? engine.counts().pair_contacts > 0 : engine.counts().deck_contacts > 0;
+    const bool touching =
+        s.against_sphere ? engine.counts().pair_contacts > 0 : engine.counts().deck_contacts > 0;
     if (touching) {
       started = true;
       ++contact_steps;

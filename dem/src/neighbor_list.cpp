@@ -22,9 +22,20 @@ NeighborList::Grid NeighborList::make_grid(const Particles& p, std::span<const s
   Grid g{};
   g.periodic[0] = box.x > 0;
   g.periodic[1] = box.y > 0;
-  if (g.periodic[0]) { lo[0] = 0; hi[0] = box.x; }
-  if (g.periodic[1]) { lo[1] = 0; hi[1] = box.y; }
-  if (lo[0] > hi[0]) { for (int d = 0; d < 3; ++d) { lo[d] = 0; hi[d] = 1e-3; } }
+  if (g.periodic[0]) {
+    lo[0] = 0;
+    hi[0] = box.x;
+  }
+  if (g.periodic[1]) {
+    lo[1] = 0;
+    hi[1] = box.y;
+  }
+  if (lo[0] > hi[0]) {
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = 0;
+      hi[d] = 1e-3;
+    }
+  }
   // Cells at least as large as the longest interaction (two largest radii plus the skin), enlarged when
   // a few stray particles would make the grid much larger than the particle count.
   double cell = 2.0 * max_radius + skin;
@@ -58,8 +69,8 @@ int NeighborList::cell_of(const Grid& g, const Vec3& x) const {
   return (idx[1] * g.n[2] + idx[2]) * g.n[0] + idx[0];
 }
 
-void NeighborList::spatial_order(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box,
-                                 double skin, std::vector<std::uint32_t>& order) {
+void NeighborList::spatial_order(const Particles& p, std::span<const std::uint8_t> dead,
+                                 const Periodicity& box, double skin, std::vector<std::uint32_t>& order) {
   double rmax = 0;
   for (double r : p.radius) rmax = std::max(rmax, r);
   const Grid g = make_grid(p, dead, box, skin, rmax);
@@ -105,8 +116,10 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
     for (int o = -1; o <= 1; ++o) {
       int m = k + o;
       const bool per = d < 2 && g.periodic[d];
-      if (per) m = (m + g.n[d]) % g.n[d];
-      else if (m < 0 || m >= g.n[d]) continue;
+      if (per)
+        m = (m + g.n[d]) % g.n[d];
+      else if (m < 0 || m >= g.n[d])
+        continue;
       bool seen = false;
       for (int q = 0; q < count; ++q) seen |= out[q] == m;
       if (!seen) out[count++] = m;
@@ -155,7 +168,8 @@ void NeighborList::touching_pairs(std::vector<TouchingPair>& out) const {
       if (touching_[k]) out.push_back({static_cast<std::uint32_t>(i), neighbor_[k], history_[k].xi});
 }
 
-void NeighborList::restore_pairs(std::span<const TouchingPair> pairs, std::span<const std::uint32_t> new_of_old) {
+void NeighborList::restore_pairs(std::span<const TouchingPair> pairs,
+                                 std::span<const std::uint32_t> new_of_old) {
   for (const TouchingPair& e : pairs) {
     std::uint32_t a = new_of_old[e.i], b = new_of_old[e.j];
     if (a == kRemoved || b == kRemoved) continue;
@@ -174,7 +188,8 @@ void NeighborList::restore_pairs(std::span<const TouchingPair> pairs, std::span<
   }
 }
 
-bool NeighborList::stale(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box) const {
+bool NeighborList::stale(const Particles& p, std::span<const std::uint8_t> dead,
+                         const Periodicity& box) const {
   if (x_build_.size() != p.size()) return true;
   const double limit2 = 0.25 * skin_ * skin_;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -188,7 +203,8 @@ std::size_t NeighborList::memory_bytes() const {
   return offsets_.capacity() * sizeof(std::uint32_t) + neighbor_.capacity() * sizeof(std::uint32_t) +
          sqrt_rbar_.capacity() * sizeof(double) + history_.capacity() * sizeof(TangentialHistory) +
          touching_.capacity() + x_build_.capacity() * sizeof(Vec3) +
-         (cell_start_.capacity() + cell_count_.capacity()) * sizeof(std::uint32_t) + cell_.capacity() * sizeof(int);
+         (cell_start_.capacity() + cell_count_.capacity()) * sizeof(std::uint32_t) +
+         cell_.capacity() * sizeof(int);
 }
 
 }  // namespace sift::dem

@@ -71,7 +71,8 @@ void ScreenSimulation::feed_batch() {
   while (counters_.feed_debt_kg > 0) {
     const int cls = pick(rng_);
     const double r = 0.5 * f.classes[cls].diameter;
-    const double y_lo = std::max(f.zone_start + r, r), y_hi = std::max(y_lo, f.zone_start + f.zone_length - r);
+    const double y_lo = std::max(f.zone_start + r, r),
+                 y_hi = std::max(y_lo, f.zone_start + f.zone_length - r);
     Vec3 x;
     bool placed = false;
     for (int attempt = 0; !placed; ++attempt) {
@@ -113,12 +114,14 @@ void ScreenSimulation::record_outflow() {
     if (x.z < -thickness - r) {  // centre below the bottom face by more than its radius: undersize
       const std::int32_t n = tracker_.passed(t, id, attempts_buf_);
       attempts_buf_.back().size_class = cls;
-      outflow_buf_.push_back({t, id, cls, x.y, class_mass_[cls], fed_time_[id], n, core::OutflowKind::kUndersize});
+      outflow_buf_.push_back(
+          {t, id, cls, x.y, class_mass_[cls], fed_time_[id], n, core::OutflowKind::kUndersize});
       ++under_[cls];
       leaving_.push_back(i);
     } else if (x.y > length) {  // over the discharge end: oversize
       const std::int32_t n = tracker_.left(id, attempts_buf_);
-      outflow_buf_.push_back({t, id, cls, x.y, class_mass_[cls], fed_time_[id], n, core::OutflowKind::kOversize});
+      outflow_buf_.push_back(
+          {t, id, cls, x.y, class_mass_[cls], fed_time_[id], n, core::OutflowKind::kOversize});
       ++over_[cls];
       leaving_.push_back(i);
     } else {
@@ -165,8 +168,14 @@ std::vector<core::ClassSummary> ScreenSimulation::summary() const {
   for (std::size_t k = 0; k < s.size(); ++k) {
     // Every sphere of a class has the same mass: count x mass keeps the balance exact.
     const double m = class_mass_[k];
-    s[k] = {case_.feed.classes[k].diameter, fed_[k], under_[k], over_[k], on_deck[k],
-            static_cast<double>(fed_[k]) * m, static_cast<double>(under_[k]) * m, static_cast<double>(over_[k]) * m,
+    s[k] = {case_.feed.classes[k].diameter,
+            fed_[k],
+            under_[k],
+            over_[k],
+            on_deck[k],
+            static_cast<double>(fed_[k]) * m,
+            static_cast<double>(under_[k]) * m,
+            static_cast<double>(over_[k]) * m,
             static_cast<double>(on_deck[k]) * m};
   }
   return s;

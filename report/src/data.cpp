@@ -123,8 +123,8 @@ DesignReport gather_design(const core::RunData& run, const std::string& source,
                            const std::vector<FitReport>& fits) {
   DesignReport r;
   r.design = run.config.design;
-  // The same naming rule as the calibration (from_run), so a design matches its rows in the fit files.
-  r.name = r.design.name.empty() ? std::filesystem::path(source).stem().string() : r.design.name;
+  // The calibration names designs the same way, so a design matches its rows in the fit files.
+  r.name = core::design_label(run, source);
   r.design.name = r.name;
   r.source = source;
   r.feed = run.config.feed;

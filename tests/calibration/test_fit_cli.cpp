@@ -11,6 +11,7 @@
 #include <string>
 
 #include "synthetic.hpp"
+#include "../common/case_toml.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -52,22 +53,7 @@ length_mm = 600
 width_mm = 65
 thickness_mm = 1.0
 incline_deg = 15
-[vibration]
-amplitude_mm = 1.0
-frequency_hz = 20
-angle_deg = 90
-[material]
-density_kg_m3 = 2500
-young_pa = 1e7
-poisson = 0.29
-sliding_friction = 0.3
-rolling_friction = 0.002
-damping_s = 1e-5
-[deck_contact]
-sliding_friction = 0.3
-rolling_friction = 0.002
-damping_s = 1e-5
-[feed]
+)" + sift::test::kReferencePhysicsToml + R"([feed]
 rate_kg_s = 0.1
 diameters_mm = [1.0, 1.5, 2.0, 2.5, 3.0, 3.25, 3.5, 4.0]
 mass_fractions = [0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125]

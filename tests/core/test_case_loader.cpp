@@ -5,6 +5,7 @@
 
 #include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
+#include "../common/case_toml.hpp"
 
 namespace {
 
@@ -18,22 +19,7 @@ length_mm = 600
 width_mm = 65
 thickness_mm = 1.0
 incline_deg = 15
-[vibration]
-amplitude_mm = 1.0
-frequency_hz = 20
-angle_deg = 90
-[material]
-density_kg_m3 = 2500
-young_pa = 1e7
-poisson = 0.29
-sliding_friction = 0.3
-rolling_friction = 0.002
-damping_s = 1e-5
-[deck_contact]
-sliding_friction = 0.3
-rolling_friction = 0.002
-damping_s = 1e-5
-[feed]
+)" + sift::test::kReferencePhysicsToml + R"([feed]
 rate_kg_s = 0.1
 diameters_mm = [1.5, 2.0, 3.0]
 mass_fractions = [0.3, 0.3, 0.4]
@@ -122,7 +108,10 @@ TEST(CaseLoader, SyntaxErrorGivesLocation) {
 TEST(CaseLoader, FuzzedInputsNeverCrash) {
   // Deterministic mutations of a valid file: every outcome must be a parsed case or an InputError.
   std::uint64_t state = 12345;
-  auto next = [&] { state = state * 6364136223846793005ULL + 1442695040888963407ULL; return state >> 33; };
+  auto next = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return state >> 33;
+  };
   const std::string alphabet = "[]=\"#.,-+e0123456789 \nabc_xyz";
   for (int trial = 0; trial < 2000; ++trial) {
     std::string s = kValid;
@@ -130,9 +119,15 @@ TEST(CaseLoader, FuzzedInputsNeverCrash) {
     for (int k = 0; k < edits; ++k) {
       const size_t pos = next() % s.size();
       switch (next() % 3) {
-        case 0: s[pos] = alphabet[next() % alphabet.size()]; break;
-        case 1: s.erase(pos, 1 + next() % 8); break;
-        default: s.insert(pos, 1, alphabet[next() % alphabet.size()]); break;
+        case 0:
+          s[pos] = alphabet[next() % alphabet.size()];
+          break;
+        case 1:
+          s.erase(pos, 1 + next() % 8);
+          break;
+        default:
+          s.insert(pos, 1, alphabet[next() % alphabet.size()]);
+          break;
       }
     }
     try {

@@ -205,7 +205,8 @@ struct Push {
   double max_slope = 0;
   double first = 0, last = 0, max_force = 0;
 };
-Push push(const ScreenDesign& d, double r, Vec3 from, Vec3 to, int steps, const Material& m = frictionless(0.0)) {
+Push push(const ScreenDesign& d, double r, Vec3 from, Vec3 to, int steps,
+          const Material& m = frictionless(0.0)) {
   const double dt = 1e-6;
   Engine e = make_engine(m, d, dt, {0, 0, 0});
   const Vec3 v = (1.0 / (steps * dt)) * (to - from);

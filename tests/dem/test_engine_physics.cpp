@@ -43,7 +43,9 @@ double rest_overlap(const Material& m, double r, double g_normal) {
   return std::pow(mass * g_normal / (2.0 / 3.0 * m.effective_modulus() * std::sqrt(r)), 2.0 / 3.0);
 }
 
-Vec3 incline_gravity(double theta) { return {0.0, kG * std::sin(theta), -kG * std::cos(theta)}; }
+Vec3 incline_gravity(double theta) {
+  return {0.0, kG * std::sin(theta), -kG * std::cos(theta)};
+}
 
 /// A sphere released at rest on a plane inclined by theta (gravity tilted), run for `time`.
 Vec3 slide_velocity(double mu_s, double theta, double time) {
@@ -106,8 +108,13 @@ TEST(EnginePhysics, EnergyConservedInUndampedFrictionlessGas) {
     for (int j = 0; j < 5; ++j)
       for (int k = 0; k < 8; ++k, ++id) {
         const double r = (id % 2 ? 0.8e-3 : 1.0e-3);
-        e.add({{(i + 0.5) * 4e-3, (j + 0.5) * 4e-3, (k + 1) * 4e-3}, {u(rng), u(rng), u(rng)}, {}, r,
-               m.density_kg_m3, static_cast<std::uint64_t>(id), 0});
+        e.add({{(i + 0.5) * 4e-3, (j + 0.5) * 4e-3, (k + 1) * 4e-3},
+               {u(rng), u(rng), u(rng)},
+               {},
+               r,
+               m.density_kg_m3,
+               static_cast<std::uint64_t>(id),
+               0});
       }
   auto energy = [&] {
     const auto& p = e.particles();
@@ -173,8 +180,13 @@ std::vector<double> pile_state(int threads, double skin, int steps) {
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j)
       for (int k = 0; k < 6; ++k, ++id)
-        e.add({{(i + 0.5) * 3e-3 + u(rng), (j + 0.5) * 3e-3 + u(rng), (k + 0.6) * 2.6e-3}, {}, {},
-               (id % 3 ? 1.2e-3 : 1.0e-3), m.density_kg_m3, static_cast<std::uint64_t>(id), 0});
+        e.add({{(i + 0.5) * 3e-3 + u(rng), (j + 0.5) * 3e-3 + u(rng), (k + 0.6) * 2.6e-3},
+               {},
+               {},
+               (id % 3 ? 1.2e-3 : 1.0e-3),
+               m.density_kg_m3,
+               static_cast<std::uint64_t>(id),
+               0});
   e.run(steps);
   const auto& p = e.particles();
   std::vector<double> s(p.size() * 9);

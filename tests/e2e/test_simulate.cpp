@@ -71,8 +71,8 @@ class Simulate : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   int sift(const std::string& args, std::string* out = nullptr) {
-    const std::string cmd = std::string("cd '") + dir_.string() + "' && OMP_WAIT_POLICY=passive '" + SIFT_BINARY +
-                            "' " + args + " > out.txt 2> err.txt";
+    const std::string cmd = std::string("cd '") + dir_.string() + "' && OMP_WAIT_POLICY=passive '" +
+                            SIFT_BINARY + "' " + args + " > out.txt 2> err.txt";
     const int raw = std::system(cmd.c_str());
     if (out) {
       std::ifstream in(dir_ / "out.txt");
@@ -94,12 +94,14 @@ bool same(const sift::core::FeedEvent& a, const sift::core::FeedEvent& b) {
 }
 bool same(const sift::core::AttemptEvent& a, const sift::core::AttemptEvent& b) {
   return a.time_s == b.time_s && a.particle == b.particle && a.size_class == b.size_class && a.x == b.x &&
-         a.y == b.y && a.z == b.z && a.normal_speed == b.normal_speed && a.tangential_speed == b.tangential_speed &&
-         a.attempt_number == b.attempt_number && a.outcome == b.outcome;
+         a.y == b.y && a.z == b.z && a.normal_speed == b.normal_speed &&
+         a.tangential_speed == b.tangential_speed && a.attempt_number == b.attempt_number &&
+         a.outcome == b.outcome;
 }
 bool same(const sift::core::OutflowEvent& a, const sift::core::OutflowEvent& b) {
   return a.time_s == b.time_s && a.particle == b.particle && a.size_class == b.size_class && a.y == b.y &&
-         a.mass_kg == b.mass_kg && a.fed_time_s == b.fed_time_s && a.attempts == b.attempts && a.kind == b.kind;
+         a.mass_kg == b.mass_kg && a.fed_time_s == b.fed_time_s && a.attempts == b.attempts &&
+         a.kind == b.kind;
 }
 template <class T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
@@ -150,7 +152,8 @@ TEST_F(Simulate, SameSeedAndThreadsGiveIdenticalRuns) {
   ASSERT_EQ(sift("simulate tiny.toml -o b.h5 --threads 2 --end-time 0.2"), 0);
   expect_same_run(path("a.h5"), path("b.h5"));
   ASSERT_EQ(sift("simulate tiny.toml -o c.h5 --threads 2 --end-time 0.2 --seed 8"), 0);
-  EXPECT_FALSE(same_bytes(sift::core::read_feed_events(path("a.h5")), sift::core::read_feed_events(path("c.h5"))));
+  EXPECT_FALSE(
+      same_bytes(sift::core::read_feed_events(path("a.h5")), sift::core::read_feed_events(path("c.h5"))));
 }
 
 TEST_F(Simulate, KilledRunResumesToTheUninterruptedResult) {
@@ -183,8 +186,8 @@ TEST_F(Simulate, KilledRunResumesToTheUninterruptedResult) {
 
 TEST_F(Simulate, BadInputExitsWithTwo) {
   EXPECT_EQ(sift("simulate missing.toml -o x.h5"), 2);
-  std::ofstream(dir_ / "bad.toml") << std::string(kTinyCase).replace(std::string(kTinyCase).find("bar_x_mm = 3.0"),
-                                                                         14, "bar_x_mm = -3.0");
+  std::ofstream(dir_ / "bad.toml") << std::string(kTinyCase).replace(
+      std::string(kTinyCase).find("bar_x_mm = 3.0"), 14, "bar_x_mm = -3.0");
   EXPECT_EQ(sift("simulate bad.toml -o x.h5"), 2);
   std::ifstream err(dir_ / "err.txt");
   std::stringstream ss;

@@ -10,6 +10,7 @@
 
 #include "sift/core/case.hpp"
 #include "sift/core/run_file.hpp"
+#include "../common/case_toml.hpp"
 
 namespace sift::testing {
 
@@ -28,22 +29,7 @@ inline std::string synthetic_case(const SyntheticDesign& d) {
                   "\nbar_y_mm = " + std::to_string(d.bar_y_mm) +
                   "\nlength_mm = 300\nwidth_mm = " + std::to_string(10 * pitch) +
                   "\nthickness_mm = 1.0\nincline_deg = 15\n";
-  t += R"([vibration]
-amplitude_mm = 1.0
-frequency_hz = 20
-angle_deg = 90
-[material]
-density_kg_m3 = 2500
-young_pa = 1e7
-poisson = 0.29
-sliding_friction = 0.3
-rolling_friction = 0.002
-damping_s = 1e-5
-[deck_contact]
-sliding_friction = 0.3
-rolling_friction = 0.002
-damping_s = 1e-5
-[feed]
+  t += R"()" + sift::test::kReferencePhysicsToml + R"([feed]
 rate_kg_s = 0.1
 diameters_mm = [1.5, 2.0, 2.5, 4.0]
 mass_fractions = [0.25, 0.25, 0.25, 0.25]

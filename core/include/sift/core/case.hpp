@@ -13,23 +13,23 @@ namespace sift::core {
 
 struct RunControl {
   double end_time_s = 1.0;
-  double time_step_s = 0.0;        // 0: automatic (TimeStepLimits::recommended)
-  double steady_from_s = 0.0;      // passings are counted from here to the end
+  double time_step_s = 0.0;    // 0: automatic (TimeStepLimits::recommended)
+  double steady_from_s = 0.0;  // passings are counted from here to the end
   double snapshot_every_s = 0.05;
   double checkpoint_every_s = 0.5;
   double max_impact_speed_m_s = 1.0;  // the speed the automatic time step must resolve
-  double skin = 0.5e-3;            // Verlet skin, m
-  int segments = 10;               // along-deck segments for the passing distribution
+  double skin = 0.5e-3;               // Verlet skin, m
+  int segments = 10;                  // along-deck segments for the passing distribution
   std::uint64_t seed = 1;
 };
 
 struct Case {
   ScreenDesign design;
   Feed feed;
-  Material material;            // particles (and the elastic constants of particle-deck contacts)
+  Material material;               // particles (and the elastic constants of particle-deck contacts)
   SurfaceProperties deck_surface;  // friction and damping of particle-deck contacts
   RunControl run;
-  std::string source_text;      // the TOML as read, echoed into run files
+  std::string source_text;  // the TOML as read, echoed into run files
 };
 
 /// Parse and validate a case. `origin` names the source in messages (a path or "<string>").

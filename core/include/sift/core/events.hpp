@@ -6,19 +6,23 @@
 
 namespace sift::core {
 
-enum class AttemptOutcome : std::uint8_t { kFailure = 0, kPass = 1, kOpen = 2 /* still in progress at the end */ };
+enum class AttemptOutcome : std::uint8_t {
+  kFailure = 0,
+  kPass = 1,
+  kOpen = 2 /* still in progress at the end */
+};
 enum class OutflowKind : std::uint8_t { kUndersize = 0, kOversize = 1 };
 
 /// One approach of a particle to the deck (DESIGN.md §3): begins when its lowest point reaches the deck's
 /// top plane, ends when it passes or separates by more than a small gap.
 struct AttemptEvent {
-  double time_s = 0;          // when the attempt began
-  std::uint64_t particle = 0; // id, unique over the run
+  double time_s = 0;           // when the attempt began
+  std::uint64_t particle = 0;  // id, unique over the run
   std::int32_t size_class = 0;
-  double x = 0, y = 0, z = 0;  // centre at the start of the attempt, deck frame, m
-  double normal_speed = 0;     // approach speed along -Z in the deck frame, m/s (> 0 towards the deck)
-  double tangential_speed = 0; // speed in the deck plane, deck frame, m/s
-  std::int32_t attempt_number = 0; // 1 for a particle's first attempt
+  double x = 0, y = 0, z = 0;       // centre at the start of the attempt, deck frame, m
+  double normal_speed = 0;          // approach speed along -Z in the deck frame, m/s (> 0 towards the deck)
+  double tangential_speed = 0;      // speed in the deck plane, deck frame, m/s
+  std::int32_t attempt_number = 0;  // 1 for a particle's first attempt
   AttemptOutcome outcome = AttemptOutcome::kFailure;
 };
 
@@ -27,10 +31,10 @@ struct OutflowEvent {
   double time_s = 0;
   std::uint64_t particle = 0;
   std::int32_t size_class = 0;
-  double y = 0;                    // along-deck position where it left, m
+  double y = 0;  // along-deck position where it left, m
   double mass_kg = 0;
-  double fed_time_s = 0;           // when it was fed (residence time = time_s - fed_time_s)
-  std::int32_t attempts = 0;       // attempts it made, the successful one included
+  double fed_time_s = 0;      // when it was fed (residence time = time_s - fed_time_s)
+  std::int32_t attempts = 0;  // attempts it made, the successful one included
   OutflowKind kind = OutflowKind::kUndersize;
 };
 

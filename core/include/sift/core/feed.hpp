@@ -5,17 +5,17 @@
 namespace sift::core {
 
 struct SizeClass {
-  double diameter = 0.0;      // m
-  double mass_fraction = 0.0; // of the feed mass, sums to 1 over classes
+  double diameter = 0.0;       // m
+  double mass_fraction = 0.0;  // of the feed mass, sums to 1 over classes
 };
 
 struct Feed {
   std::vector<SizeClass> classes;
   double mass_rate_kg_s = 0.0;
-  double zone_start = 0.0;      // m along Y where particles are released
-  double zone_length = 0.05;    // m along Y
-  double drop_height = 0.02;    // m above the deck top at release
-  double inlet_speed_m_s = 0.1; // downward speed at release
+  double zone_start = 0.0;       // m along Y where particles are released
+  double zone_length = 0.05;     // m along Y
+  double drop_height = 0.02;     // m above the deck top at release
+  double inlet_speed_m_s = 0.1;  // downward speed at release
 
   std::vector<double> diameters() const {
     std::vector<double> d;

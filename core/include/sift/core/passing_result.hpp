@@ -15,8 +15,8 @@ struct ClassPassing {
   double passed_count = 0.0;
   double fed_mass_kg = 0.0;
   double passed_mass_kg = 0.0;
-  double fraction_passing = 0.0;             // passed / fed (0..1)
-  std::vector<double> along_deck_fraction;   // passed fraction of the class's feed per deck segment
+  double fraction_passing = 0.0;            // passed / fed (0..1)
+  std::vector<double> along_deck_fraction;  // passed fraction of the class's feed per deck segment
 };
 
 struct PassingResult {

@@ -76,31 +76,34 @@ class RunFileWriter {
 
 /// Statistics of one size class computed from the events of a run (DESIGN.md §3).
 struct AttemptClassStats {
-  double diameter = 0;              // m
-  std::int64_t attempts = 0;        // closed attempts (passes + failures) started in the steady window
+  double diameter = 0;        // m
+  std::int64_t attempts = 0;  // closed attempts (passes + failures) started in the steady window
   std::int64_t passes = 0;
-  double p_single_attempt = 0;      // passes / attempts
-  double p_ci_low = 0, p_ci_high = 0;  // 95 % Wilson interval
-  double mean_attempts_to_pass = 0; // mean attempt number at passage
+  double p_single_attempt = 0;                           // passes / attempts
+  double p_ci_low = 0, p_ci_high = 0;                    // 95 % Wilson interval
+  double mean_attempts_to_pass = 0;                      // mean attempt number at passage
   std::vector<std::int64_t> attempts_to_pass_histogram;  // [k-1] = number passed at attempt k
-  double geometric_law_p_value = 0; // chi-square test of the attempt number at passage against geometric(p)
-  double attempts_per_m = 0;        // attempts per particle per metre of deck travelled
+  double geometric_law_p_value = 0;  // chi-square test of the attempt number at passage against geometric(p)
+  double attempts_per_m = 0;         // attempts per particle per metre of deck travelled
   double mean_residence_time_s = 0;
 };
 
 struct RunData {
-  Case config;                       // parsed from /parameters case_toml
+  Case config;  // parsed from /parameters case_toml
   std::uint64_t seed = 0;
   double time_step_s = 0;
-  double end_time_s = 0;             // last time reached by the run
+  double end_time_s = 0;  // last time reached by the run
   std::vector<ClassSummary> summary;
-  PassingResult passing;             // over the steady window, along-deck per run.segments
+  PassingResult passing;  // over the steady window, along-deck per run.segments
   std::vector<AttemptClassStats> attempts;
   double mass_balance_error_kg = 0;  // |fed - undersize - oversize - on deck| summed over classes
 };
 
 /// Read a run file and compute passings and attempt statistics. Errors name the file and dataset.
 RunData read_run(const std::string& path);
+
+/// The name a run's design goes by in fits and reports: the case's deck name, or else the file's stem.
+std::string design_label(const RunData& run, const std::string& source);
 
 /// The raw tables, for tests and reports.
 std::vector<AttemptEvent> read_attempt_events(const std::string& path);

@@ -7,17 +7,17 @@
 namespace sift::core {
 
 struct ScreenDesign {
-  std::string name;                 // label used in reports and fits
-  double aperture_x = 3.5e-3;       // a_x, m
-  double aperture_y = 3.5e-3;       // a_y, m
-  double bar_x = 3.0e-3;            // b_x, m
-  double bar_y = 3.0e-3;            // b_y, m
-  double length = 0.6;              // L, m
-  double width = 0.065;             // periodic width, m (a whole number of pitches p_x)
-  double thickness = 1.0e-3;        // plate thickness t, m
-  double incline_rad = 0.2618;      // deck incline to the horizontal
-  double amplitude = 1.0e-3;        // vibration amplitude A, m
-  double frequency_hz = 20.0;       // f
+  std::string name;                     // label used in reports and fits
+  double aperture_x = 3.5e-3;           // a_x, m
+  double aperture_y = 3.5e-3;           // a_y, m
+  double bar_x = 3.0e-3;                // b_x, m
+  double bar_y = 3.0e-3;                // b_y, m
+  double length = 0.6;                  // L, m
+  double width = 0.065;                 // periodic width, m (a whole number of pitches p_x)
+  double thickness = 1.0e-3;            // plate thickness t, m
+  double incline_rad = 0.2618;          // deck incline to the horizontal
+  double amplitude = 1.0e-3;            // vibration amplitude A, m
+  double frequency_hz = 20.0;           // f
   double vibration_angle_rad = 1.5708;  // beta: angle of the stroke to the deck surface (Y-Z plane)
 
   double pitch_x() const { return aperture_x + bar_x; }

@@ -12,29 +12,29 @@ namespace sift::dem {
 
 struct BenchOptions {
   std::int64_t particles = 19980;
-  std::int64_t steps = 50000;       // timed steps at time_step (50,000 x 1e-6 s = one 20 Hz cycle)
+  std::int64_t steps = 50000;  // timed steps at time_step (50,000 x 1e-6 s = one 20 Hz cycle)
   int threads = 1;
-  bool apertures = false;           // a perforated floor (1.4 mm square holes, 1.1 mm bars) instead of a plate
-  double time_step = 1e-6;          // s, timed phase
-  double settle_time = 0.2;         // s at settle_step (vertical gravity, floor at rest)
-  double warm_time = 0.25;          // s at settle_step (five cycles of vibration)
-  double settle_step = 5e-6;        // s
-  double untimed_steps = 2000;      // at time_step before timing, as the peer does
-  std::string state_file;           // if set: reuse the settled, warmed bed stored there (or store it)
+  bool apertures = false;       // a perforated floor (1.4 mm square holes, 1.1 mm bars) instead of a plate
+  double time_step = 1e-6;      // s, timed phase
+  double settle_time = 0.2;     // s at settle_step (vertical gravity, floor at rest)
+  double warm_time = 0.25;      // s at settle_step (five cycles of vibration)
+  double settle_step = 5e-6;    // s
+  double untimed_steps = 2000;  // at time_step before timing, as the peer does
+  std::string state_file;       // if set: reuse the settled, warmed bed stored there (or store it)
 };
 
 struct BenchResult {
   double particle_steps_per_s = 0;
-  double contacts_per_particle = 0;       // (2 x pairs + deck contacts) / N, mean over the timed phase
+  double contacts_per_particle = 0;  // (2 x pairs + deck contacts) / N, mean over the timed phase
   double contacts_per_particle_min = 0, contacts_per_particle_max = 0;
-  double wall_time_s = 0;                 // timed phase
-  double setup_time_s = 0;                // settle + warm-up
+  double wall_time_s = 0;   // timed phase
+  double setup_time_s = 0;  // settle + warm-up
   std::int64_t particles = 0, steps = 0;
   int threads = 0;
   double time_step_s = 0;
-  double damping_s = 0;                   // gamma_n giving the restitution of the case
-  std::int64_t neighbor_builds = 0;       // during the timed phase
-  double neighbors_per_particle = 0;      // half-list entries per sphere at the end
+  double damping_s = 0;               // gamma_n giving the restitution of the case
+  std::int64_t neighbor_builds = 0;   // during the timed phase
+  double neighbors_per_particle = 0;  // half-list entries per sphere at the end
   std::size_t engine_memory_bytes = 0;
 };
 

@@ -17,7 +17,8 @@ struct ContactLaw {
   /// The law between two particles of `m`, or between a particle of `m` and a surface `s` (the deck):
   /// the elastic constants are the particle's in both cases, as in the reference paper.
   static ContactLaw between(const core::Material& m, const core::SurfaceProperties& s) {
-    return {{m.effective_modulus(), s.damping_s}, {s.sliding_friction, m.tangential_ratio()},
+    return {{m.effective_modulus(), s.damping_s},
+            {s.sliding_friction, m.tangential_ratio()},
             {s.rolling_friction}};
   }
 };
@@ -29,11 +30,12 @@ struct ContactResult {
   double normal_force;  // |F_n|, for the rolling moments mu_r R |F_n|
 };
 
-/// n: unit normal pointing from j (or the wall) towards i; overlap xi_n > 0; sqrt_reduced_radius: sqrt(R_bar);
-/// relative_velocity: velocity of i's surface point relative to j's (or the wall's) at the contact.
+/// n: unit normal pointing from j (or the wall) towards i; overlap xi_n > 0; sqrt_reduced_radius:
+/// sqrt(R_bar); relative_velocity: velocity of i's surface point relative to j's (or the wall's) at the
+/// contact.
 inline ContactResult resolve_contact(const ContactLaw& law, TangentialHistory& history, const Vec3& n,
-                                     double overlap, double sqrt_reduced_radius, const Vec3& relative_velocity,
-                                     double dt) {
+                                     double overlap, double sqrt_reduced_radius,
+                                     const Vec3& relative_velocity, double dt) {
   const double vn = dot(relative_velocity, n);
   const double fn = hertz_normal_force(law.normal, sqrt_reduced_radius, overlap, vn);
   const Vec3 vt = relative_velocity - vn * n;
@@ -42,8 +44,8 @@ inline ContactResult resolve_contact(const ContactLaw& law, TangentialHistory& h
 }
 
 /// Velocity of sphere i's surface at the contact relative to sphere j's: v_i - v_j - (R_i w_i + R_j w_j) x n.
-inline Vec3 contact_velocity(const Vec3& vi, const Vec3& wi, double ri, const Vec3& vj, const Vec3& wj, double rj,
-                             const Vec3& n) {
+inline Vec3 contact_velocity(const Vec3& vi, const Vec3& wi, double ri, const Vec3& vj, const Vec3& wj,
+                             double rj, const Vec3& n) {
   return vi - vj - cross(ri * wi + rj * wj, n);
 }
 

@@ -11,7 +11,7 @@ namespace sift::dem {
 using core::Vec3;
 
 struct DeckMotion {
-  double amplitude = 0;   // m
+  double amplitude = 0;  // m
   double frequency_hz = 0;
   double angle_rad = std::numbers::pi / 2;
 

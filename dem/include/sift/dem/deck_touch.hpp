@@ -11,8 +11,8 @@ namespace sift::dem {
 using core::Vec3;
 
 struct DeckTouch {
-  Vec3 normal;           // unit, from the deck surface towards the sphere centre
-  double overlap = 0;    // xi_n = R - distance(centre, feature) > 0
+  Vec3 normal;         // unit, from the deck surface towards the sphere centre
+  double overlap = 0;  // xi_n = R - distance(centre, feature) > 0
   std::int64_t feature = 0;
 };
 

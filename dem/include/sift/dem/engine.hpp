@@ -30,13 +30,14 @@ struct NoDeck {
 using Deck = std::variant<NoDeck, FlatDeck, PerforatedDeck>;
 
 struct EngineConfig {
-  ContactLaw pair_law;        // particle-particle
-  ContactLaw deck_law;        // particle-deck
-  Vec3 gravity;               // m/s^2, in the deck frame (tilted by the incline)
-  double time_step = 1e-6;    // s
-  double skin = 1e-3;         // m
-  Periodicity box;            // periodic lengths in X and Y (0: open)
+  ContactLaw pair_law;      // particle-particle
+  ContactLaw deck_law;      // particle-deck
+  Vec3 gravity;             // m/s^2, in the deck frame (tilted by the incline)
+  double time_step = 1e-6;  // s
+  double skin = 1e-3;       // m
+  Periodicity box;          // periodic lengths in X and Y (0: open)
   DeckMotion motion;
+  Vec3 deck_origin;           // where the deck frame's origin sits in the engine frame (deck at rest)
   int threads = 1;
 };
 
@@ -80,7 +81,10 @@ class Engine {
   const EngineConfig& config() const { return config_; }
   double time() const { return time_; }
   std::int64_t step_count() const { return steps_; }
-  void set_clock(double time, std::int64_t steps) { time_ = time; steps_ = steps; }
+  void set_clock(double time, std::int64_t steps) {
+    time_ = time;
+    steps_ = steps;
+  }
   /// Between steps: change the time step, gravity or the deck motion (e.g. settle, then vibrate).
   void set_time_step(double dt) {
     synchronize();
@@ -96,6 +100,7 @@ class Engine {
     forces_valid_ = false;
   }
   StepCounts counts() const { return counts_; }
+  /// The deck's displacement s(t) from its rest position.
   Vec3 deck_displacement() const { return config_.motion.displacement(time_); }
   Vec3 deck_velocity() const { return config_.motion.velocity(time_); }
   std::size_t neighbor_builds() const { return list_.builds(); }

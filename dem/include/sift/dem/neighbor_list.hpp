@@ -20,12 +20,16 @@ struct Periodicity {
   /// Minimum image of a separation.
   Vec3 wrap(Vec3 d) const {
     if (x > 0) {
-      if (d.x > 0.5 * x) d.x -= x;
-      else if (d.x < -0.5 * x) d.x += x;
+      if (d.x > 0.5 * x)
+        d.x -= x;
+      else if (d.x < -0.5 * x)
+        d.x += x;
     }
     if (y > 0) {
-      if (d.y > 0.5 * y) d.y -= y;
-      else if (d.y < -0.5 * y) d.y += y;
+      if (d.y > 0.5 * y)
+        d.y -= y;
+      else if (d.y < -0.5 * y)
+        d.y += y;
     }
     return d;
   }

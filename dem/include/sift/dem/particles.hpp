@@ -3,8 +3,8 @@
 // so the step loop streams exactly the fields it uses. Slots are reordered (by cell, for locality) and
 // compacted (removals) only between steps, by the engine; `id` is the particle's name for the whole run.
 #include <algorithm>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <span>
 #include <vector>
@@ -59,9 +59,9 @@ struct DeckHistory {
 /// What a sphere's contacts exert on it during one step (gravity is added by the integrator). Kept
 /// together, one cache line, because the pair loop adds all of it at once to two scattered spheres.
 struct alignas(64) Load {
-  Vec3 force;           // N
-  Vec3 torque;          // N m
-  double rolling = 0;   // sum of mu_r R |F_n| over the contacts, N m (applied along -omega_hat)
+  Vec3 force;          // N
+  Vec3 torque;         // N m
+  double rolling = 0;  // sum of mu_r R |F_n| over the contacts, N m (applied along -omega_hat)
 
   void clear() { *this = Load{}; }
   Load& operator+=(const Load& o) {
@@ -81,8 +81,8 @@ struct ParticleInit {
 };
 
 struct Particles {
-  std::vector<Vec3> x, v, w;       // position (m), velocity (m/s), angular velocity (rad/s)
-  std::vector<Load> load;          // contact loads of the current step
+  std::vector<Vec3> x, v, w;  // position (m), velocity (m/s), angular velocity (rad/s)
+  std::vector<Load> load;     // contact loads of the current step
   std::vector<double> radius, sqrt_radius, inv_mass, inv_inertia;
   std::vector<std::uint64_t> id;
   std::vector<std::int32_t> size_class;
@@ -112,8 +112,18 @@ struct Particles {
 
   template <class Fn>
   void for_each_array(Fn&& fn) {
-    fn(x); fn(v); fn(w); fn(load); fn(radius); fn(sqrt_radius); fn(inv_mass);
-    fn(inv_inertia); fn(id); fn(size_class); fn(deck_touches); fn(deck_history);
+    fn(x);
+    fn(v);
+    fn(w);
+    fn(load);
+    fn(radius);
+    fn(sqrt_radius);
+    fn(inv_mass);
+    fn(inv_inertia);
+    fn(id);
+    fn(size_class);
+    fn(deck_touches);
+    fn(deck_history);
   }
 
   /// Applies a permutation: new slot k takes old slot order[k].

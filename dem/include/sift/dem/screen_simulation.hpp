@@ -29,7 +29,8 @@ class ScreenSimulation {
   ScreenSimulation(const core::Case& c, int threads, std::uint64_t seed);
 
   /// Advances to `end_time`, writing events, snapshots and checkpoints to `out` as the case asks.
-  void run_to(double end_time, core::RunFileWriter& out, const std::function<void(const Progress&)>& progress);
+  void run_to(double end_time, core::RunFileWriter& out,
+              const std::function<void(const Progress&)>& progress);
 
   /// Checkpoint state (engine + feed + tracker + counters) and its restore.
   std::vector<std::byte> save();
@@ -51,7 +52,7 @@ class ScreenSimulation {
   PerforatedDeck deck_;
   AttemptTracker tracker_;
   std::mt19937_64 rng_;
-  std::vector<double> class_mass_;  // kg per particle of each class
+  std::vector<double> class_mass_;     // kg per particle of each class
   std::vector<double> number_weight_;  // relative number frequency of each class in the feed
 
   struct Counters {

@@ -29,7 +29,9 @@ class StateWriter {
     bytes_.insert(bytes_.end(), b, b + v.size() * sizeof(T));
   }
   template <class T>
-  void put_vector(const std::vector<T>& v) { put_vector(std::span<const T>(v)); }
+  void put_vector(const std::vector<T>& v) {
+    put_vector(std::span<const T>(v));
+  }
   void put_string(const std::string& s) {
     put<std::uint64_t>(s.size());
     const auto* b = reinterpret_cast<const std::byte*>(s.data());
