@@ -213,6 +213,7 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter& out,
     if (s > 0 && s % ckpt_every == 0 && s != resumed_step_) checkpoint(out);
     if (s % feed_every == 0) feed_batch();
     if (s % snap_every == 0) write_snapshot(out);
+    particle_steps_ += static_cast<std::int64_t>(engine_.live_count());
     engine_.step();
     record_outflow();
     if (engine_.step_count() % report_every == 0) report();

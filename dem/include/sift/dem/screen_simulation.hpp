@@ -39,6 +39,8 @@ class ScreenSimulation {
   const Engine& engine() const { return engine_; }
   double time() const { return engine_.time(); }
   std::vector<core::ClassSummary> summary() const;
+  /// Sum over the steps run by this object of the spheres in the system (its cost measure).
+  std::int64_t particle_steps() const { return particle_steps_; }
 
  private:
   void feed_batch();
@@ -67,7 +69,8 @@ class ScreenSimulation {
   std::vector<core::OutflowEvent> outflow_buf_;
   std::vector<core::FeedEvent> feed_buf_;
   std::vector<std::size_t> leaving_;
-  std::int64_t resumed_step_ = -1;  // the step a resumed run restarted from (its checkpoint exists)
+  std::int64_t resumed_step_ = -1;
+  std::int64_t particle_steps_ = 0;  // the step a resumed run restarted from (its checkpoint exists)
 };
 
 /// Feed batches are released at this interval (s): frequent enough to look continuous to the bed,
