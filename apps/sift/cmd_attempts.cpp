@@ -35,6 +35,8 @@ nlohmann::json to_json(const core::RunData& r) {
         {"fed_mass_kg", p.fed_mass_kg},
         {"passed_count", static_cast<std::int64_t>(p.passed_count)},
         {"passed_mass_kg", p.passed_mass_kg},
+        {"leaving_count", static_cast<std::int64_t>(p.leaving_count)},
+        {"leaving_mass_kg", p.leaving_mass_kg},
         {"percent_passing", 100.0 * p.fraction_passing},
         {"attempts", a.attempts},
         {"passes", a.passes},

@@ -49,15 +49,15 @@ struct Problem {
     for (std::size_t j = 0; j < designs.size(); ++j) {
       const DesignData& dd = *designs[j];
       for (const auto& c : dd.observed.classes) {
-        if (!(c.fed_count > 0)) continue;  // no counts, no weight
+        if (!(core::binomial_trials(c) > 0)) continue;  // no counts, no weight
         const std::size_t i = feed_index(dd, c.diameter);
         if (terms.overall)
-          obs.push_back({j, Kind::kOverall, i, 0, c.fraction_passing, c.fed_count,
-                         binomial_sigma(c.fraction_passing, c.fed_count)});
+          obs.push_back({j, Kind::kOverall, i, 0, c.fraction_passing, core::binomial_trials(c),
+                         binomial_sigma(c.fraction_passing, core::binomial_trials(c))});
         if (terms.along_deck && c.along_deck_fraction.size() == static_cast<std::size_t>(dd.segments)) {
           for (std::size_t s = 0; s < c.along_deck_fraction.size(); ++s) {
             const double f = c.along_deck_fraction[s];
-            obs.push_back({j, Kind::kSegment, i, s, f, c.fed_count, binomial_sigma(f, c.fed_count)});
+            obs.push_back({j, Kind::kSegment, i, s, f, core::binomial_trials(c), binomial_sigma(f, core::binomial_trials(c))});
           }
         }
       }
@@ -159,7 +159,7 @@ std::vector<ClassComparison> compare(const ModelEntry& model, std::span<const do
   const auto pred = model.predict(dd.design, dd.feed, theta, dd.segments);
   std::vector<ClassComparison> out;
   for (const auto& c : dd.observed.classes) {
-    if (!(c.fed_count > 0)) continue;
+    if (!(core::binomial_trials(c) > 0)) continue;
     const std::size_t i = feed_index(dd, c.diameter);
     out.push_back({c.diameter, 100.0 * c.fraction_passing, 100.0 * pred.classes[i].fraction_passing});
   }

@@ -168,7 +168,10 @@ PassingResult compute_passing(const ScreenDesign& design, std::span<const double
   }
   for (const auto& o : outflow) {
     const std::size_t c = class_index(o.size_class, nc, "events/outflow");
-    if (o.time_s < steady_from_s || o.kind != OutflowKind::kUndersize) continue;
+    if (o.time_s < steady_from_s) continue;
+    r.classes[c].leaving_count += 1;
+    r.classes[c].leaving_mass_kg += o.mass_kg;
+    if (o.kind != OutflowKind::kUndersize) continue;
     r.classes[c].passed_count += 1;
     r.classes[c].passed_mass_kg += o.mass_kg;
     // A particle can pass a hole that straddles y = L or sit a rounding error outside [0, L]: it belongs
@@ -179,11 +182,11 @@ PassingResult compute_passing(const ScreenDesign& design, std::span<const double
   }
   for (std::size_t c = 0; c < nc; ++c) {
     auto& cp = r.classes[c];
-    const double fed = cp.fed_mass_kg;
-    cp.fraction_passing = fed > 0 ? cp.passed_mass_kg / fed : 0.0;
+    const double out = cp.leaving_mass_kg;
+    cp.fraction_passing = out > 0 ? cp.passed_mass_kg / out : 0.0;
     cp.along_deck_fraction.resize(static_cast<std::size_t>(segments));
     for (std::size_t k = 0; k < cp.along_deck_fraction.size(); ++k)
-      cp.along_deck_fraction[k] = fed > 0 ? segment_mass[c][k] / fed : 0.0;
+      cp.along_deck_fraction[k] = out > 0 ? segment_mass[c][k] / out : 0.0;
   }
   return r;
 }

@@ -144,14 +144,14 @@ DesignReport gather_design(const core::RunData& run, const std::string& source,
     d.fed_count = c.fed_count;
     d.passed_count = c.passed_count;
     d.percent_passing = 100.0 * c.fraction_passing;
-    const std::int64_t fed = as_count(c.fed_count);
+    const std::int64_t fed = as_count(core::binomial_trials(c));  // the trials behind the passing
     const auto ci = core::wilson_interval(as_count(c.passed_count), fed, kWilsonZ);
     d.percent_ci = {100.0 * ci.low, 100.0 * ci.high};
     d.partition_to_oversize = 1.0 - c.fraction_passing;
     d.partition_ci = {1.0 - ci.high, 1.0 - ci.low};
     for (double frac : c.along_deck_fraction) {
       // Particles of one class have one mass, so the mass fraction times the feed count is a count.
-      const auto s = core::wilson_interval(as_count(frac * c.fed_count), fed, kWilsonZ);
+      const auto s = core::wilson_interval(as_count(frac * core::binomial_trials(c)), fed, kWilsonZ);
       d.along_deck_percent.push_back(100.0 * frac);
       d.along_deck_ci.push_back({100.0 * s.low, 100.0 * s.high});
     }

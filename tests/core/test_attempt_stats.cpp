@@ -193,6 +193,7 @@ TEST(Passing, FractionsAndAlongDeckDistribution) {
       outflow(1.7, 4, 0, 0.60, 3.0, 1.2, 1, kU),   // exactly L: the last segment
       outflow(1.8, 5, 0, -1e-4, 0.5, 1.3, 1, kU),  // a hair before y = 0: the first segment
       outflow(1.9, 6, 1, 0.70, 5.0, 1.4, 3, kO),   // oversize: not passing
+      outflow(1.95, 7, 0, 0.70, 3.5, 0.2, 2, kO),  // oversize of class 0 (fed before the window)
   };
   const PassingResult r = compute_passing(design, d, o, f, 1.0, 3);
   EXPECT_EQ(r.design.length, 0.6);
@@ -202,6 +203,7 @@ TEST(Passing, FractionsAndAlongDeckDistribution) {
   EXPECT_EQ(c0.fed_mass_kg, 10.0);
   EXPECT_EQ(c0.passed_count, 4);
   EXPECT_EQ(c0.passed_mass_kg, 6.5);
+  EXPECT_EQ(c0.leaving_count, 5);  // passing is the undersize share of what left: 6.5 / (6.5 + 3.5)
   EXPECT_DOUBLE_EQ(c0.fraction_passing, 0.65);
   ASSERT_EQ(c0.along_deck_fraction.size(), 3u);
   EXPECT_DOUBLE_EQ(c0.along_deck_fraction[0], 0.15);

@@ -15,9 +15,19 @@ struct ClassPassing {
   double passed_count = 0.0;
   double fed_mass_kg = 0.0;
   double passed_mass_kg = 0.0;
-  double fraction_passing = 0.0;            // passed / fed (0..1)
-  std::vector<double> along_deck_fraction;  // passed fraction of the class's feed per deck segment
+  // DEM runs: the particles of the class that left the deck in the steady window, through an aperture
+  // or over the end. The passing is the undersize share of them (what a screen's two product streams
+  // show): at steady state it equals passed / fed, but unlike that ratio it never exceeds 1 when a window
+  // catches the tail of earlier feed.
+  double leaving_count = 0.0;
+  double leaving_mass_kg = 0.0;
+  double fraction_passing = 0.0;            // passed / leaving (DEM), passed / fed (measured), 0..1
+  std::vector<double> along_deck_fraction;  // passed share per deck segment, of the same total
 };
+
+/// The number of binomial trials behind fraction_passing: the leaving particles of a DEM run, or the
+/// fed count of measured data.
+inline double binomial_trials(const ClassPassing& c) { return c.leaving_count > 0 ? c.leaving_count : c.fed_count; }
 
 struct PassingResult {
   ScreenDesign design;
