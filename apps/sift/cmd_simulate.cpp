@@ -77,9 +77,10 @@ void run(const SimulateOptions& o) {
   out->finish();
   if (tty) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  std::fprintf(stderr,
-               "sift simulate: %s written (%.3f s simulated in %.1f s wall, %d threads, %.3g particle-steps/s)\n",
-               o.output.c_str(), sim->time(), wall, o.threads, static_cast<double>(sim->particle_steps()) / wall);
+  std::fprintf(
+      stderr,
+      "sift simulate: %s written (%.3f s simulated in %.1f s wall, %d threads, %.3g particle-steps/s)\n",
+      o.output.c_str(), sim->time(), wall, o.threads, static_cast<double>(sim->particle_steps()) / wall);
 }
 
 }  // namespace

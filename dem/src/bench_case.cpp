@@ -86,7 +86,7 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
     }
   };
   // The settled, warmed bed depends only on these: a stored one is reused when they match.
-  const std::string key = "sift-bench-v2 " + std::to_string(o.particles) + " " + std::to_string(o.apertures) +
+  const std::string key = "sift-bench-v3 " + std::to_string(o.particles) + " " + std::to_string(o.apertures) +
                           " " + std::to_string(o.settle_time) + " " + std::to_string(o.warm_time) + " " +
                           std::to_string(o.settle_step);
   bool loaded = false;

@@ -1,7 +1,6 @@
 #include "sift/dem/engine.hpp"
 
 #include <algorithm>
-#include <unordered_map>
 
 #include "sift/core/errors.hpp"
 #include "sift/dem/state_io.hpp"
@@ -252,47 +251,6 @@ void Engine::compute_forces_with(const D& deck) {
   counts_ = {pair_contacts, deck_contacts};
 }
 
-std::vector<Engine::PairHistory> Engine::pair_histories() const {
-  std::vector<PairHistory> out;
-  const auto offsets = list_.offsets();
-  const auto nbr = list_.neighbors();
-  const auto hist = list_.history();
-  const auto touching = list_.touching();
-  for (std::size_t i = 0; i + 1 < offsets.size(); ++i)
-    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k)
-      if (touching[k]) out.push_back({particles_.id[i], particles_.id[nbr[k]], hist[k].xi});
-  return out;
-}
-
-void Engine::restore_pair_histories(std::span<const PairHistory> h) {
-  if (dirty_ || list_.offsets().empty()) rebuild();
-  std::unordered_map<std::uint64_t, std::uint32_t> slot_of;
-  for (std::size_t i = 0; i < particles_.size(); ++i)
-    slot_of[particles_.id[i]] = static_cast<std::uint32_t>(i);
-  const auto offsets = list_.offsets();
-  const auto nbr = list_.neighbors();
-  auto hist = list_.history();
-  auto touching = list_.touching();
-  for (const auto& e : h) {
-    auto a = slot_of.find(e.id_i), b = slot_of.find(e.id_j);
-    if (a == slot_of.end() || b == slot_of.end()) continue;
-    std::uint32_t i = a->second, j = b->second;
-    Vec3 xi = e.xi;
-    if (i > j) {
-      std::swap(i, j);
-      xi = -xi;
-    }
-    const auto begin = nbr.begin() + offsets[i], end = nbr.begin() + offsets[i + 1];
-    const auto it = std::lower_bound(begin, end, j);
-    if (it != end && *it == j) {
-      const auto k = static_cast<std::size_t>(it - nbr.begin());
-      hist[k].xi = xi;
-      touching[k] = 1;
-    }
-  }
-  forces_valid_ = false;
-}
-
 void Engine::save(StateWriter& out) {
   rebuild();  // both the saving run and the restored one continue from this exact list
   out.put(time_);
@@ -303,7 +261,8 @@ void Engine::save(StateWriter& out) {
   out.put(forces_valid_);
   out.put(synced_);
   particles_.for_each_array([&](auto& a) { out.put_vector(a); });
-  out.put_vector(pair_histories());
+  list_.touching_pairs(carried_);  // slots as they are after this rebuild
+  out.put_vector(carried_);
 }
 
 void Engine::load(StateReader& in) {
@@ -319,7 +278,10 @@ void Engine::load(StateReader& in) {
   dead_.assign(particles_.size(), 0);
   dead_count_ = 0;
   rebuild();  // the saved slots are already in cell order: this reproduces the saved list exactly
-  restore_pair_histories(in.get_vector<PairHistory>());
+  const auto pairs = in.get_vector<NeighborList::TouchingPair>();
+  std::vector<std::uint32_t> same_slot(particles_.size());
+  for (std::size_t k = 0; k < same_slot.size(); ++k) same_slot[k] = static_cast<std::uint32_t>(k);
+  list_.restore_pairs(pairs, same_slot);
   forces_valid_ = valid;  // the saved loads are those of the saved positions
   synced_ = synced;
 }

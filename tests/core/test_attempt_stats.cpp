@@ -228,7 +228,7 @@ TEST(Passing, ClassWithoutFeedPassesNothingAndSegmentsMustBePositive) {
 TEST(MassBalance, SumsAbsoluteClassErrors) {
   // Counts balance exactly (integers); the error weighs a count imbalance with the class's particle mass.
   std::vector<ClassSummary> s(3);
-  s[0] = {1e-3, 4, 2, 1, 1, 0.4, 0.2, 0.1, 0.1};  // balanced
+  s[0] = {1e-3, 4, 2, 1, 1, 0.4, 0.2, 0.1, 0.1};   // balanced
   s[1] = {2e-3, 4, 3, 2, 0, 1.0, 0.75, 0.5, 0.0};  // one 0.25 kg particle too many out: must not cancel
   s[2] = {3e-3, 3, 1, 1, 0, 3.0, 1.0, 1.0, 0.0};   // one 1 kg particle missing
   EXPECT_DOUBLE_EQ(mass_balance_error_kg(s), 1.25);

@@ -27,7 +27,9 @@ struct ClassPassing {
 
 /// The number of binomial trials behind fraction_passing: the leaving particles of a DEM run, or the
 /// fed count of measured data.
-inline double binomial_trials(const ClassPassing& c) { return c.leaving_count > 0 ? c.leaving_count : c.fed_count; }
+inline double binomial_trials(const ClassPassing& c) {
+  return c.leaving_count > 0 ? c.leaving_count : c.fed_count;
+}
 
 struct PassingResult {
   ScreenDesign design;

@@ -37,7 +37,7 @@ struct EngineConfig {
   double skin = 1e-3;       // m
   Periodicity box;          // periodic lengths in X and Y (0: open)
   DeckMotion motion;
-  Vec3 deck_origin;           // where the deck frame's origin sits in the engine frame (deck at rest)
+  Vec3 deck_origin;  // where the deck frame's origin sits in the engine frame (deck at rest)
   int threads = 1;
 };
 
@@ -106,14 +106,6 @@ class Engine {
   std::size_t neighbor_builds() const { return list_.builds(); }
   std::size_t neighbor_pairs() const { return list_.pairs(); }
   std::size_t memory_bytes() const;
-
-  /// Tangential histories of touching pairs (ids, displacement), for checkpoints; and their restore.
-  struct PairHistory {
-    std::uint64_t id_i, id_j;
-    Vec3 xi;
-  };
-  std::vector<PairHistory> pair_histories() const;
-  void restore_pair_histories(std::span<const PairHistory> h);
 
   /// The complete dynamic state (clock, particles with their loads and deck histories, pair histories),
   /// taken right after a rebuild so that a restored engine continues bit for bit as this one does.
