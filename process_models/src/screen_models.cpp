@@ -3,20 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "invert_concave.hpp"
 #include "sift/core/errors.hpp"
 
 namespace sift::process_models {
 namespace {
 
-template <class F, class Fprime>
-double invert_concave(F f, Fprime fprime, double target, double x) {
-  for (int it = 0; it < 60; ++it) {
-    const double step = (target - f(x)) / fprime(x);
-    x += step;
-    if (std::abs(step) <= 1e-13 * (1.0 + std::abs(x))) break;
-  }
-  return x;
-}
+using detail::invert_concave;
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "format_number.hpp"
 #include "sift/core/units.hpp"
 #include "sift/process_models/probability.hpp"
 
@@ -15,10 +16,7 @@ namespace {
 using core::units::to_mm;
 
 std::string num(double x, const char* spec = "%.3g") {
-  if (!std::isfinite(x)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, spec, x);
-  return buf;
+  return detail::format_number(x, spec, "-");
 }
 
 std::string fit_label(const FitReport& f) {

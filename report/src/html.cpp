@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "format_number.hpp"
 #include "sift/core/units.hpp"
 
 namespace sift::report {
@@ -14,10 +15,7 @@ namespace {
 using core::units::to_mm;
 
 std::string num(double x, const char* spec = "%.4g") {
-  if (!std::isfinite(x)) return "&ndash;";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, spec, x);
-  return buf;
+  return detail::format_number(x, spec, "&ndash;");
 }
 
 constexpr const char* kStyle = R"(
