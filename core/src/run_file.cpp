@@ -670,33 +670,35 @@ RunFileWriter::~RunFileWriter() {
   }
 }
 
+namespace {
+/// Buffers rows for one event table and writes them out once enough have gathered (one code path for
+/// the three tables).
+template <class Row>
+void buffer_rows(hid_t file, const std::string& partial, const char* table, hid_t mem_type,
+                 std::vector<Row>& pending, std::span<const Row> rows) {
+  pending.insert(pending.end(), rows.begin(), rows.end());
+  if (pending.size() >= kFlushRows) {
+    h5::QuietErrors quiet;
+    append_rows(file, partial, table, mem_type, pending);
+  }
+}
+}  // namespace
+
 void RunFileWriter::append(std::span<const AttemptEvent> events) {
   impl_->require_open();
-  impl_->pending_attempts.insert(impl_->pending_attempts.end(), events.begin(), events.end());
-  if (impl_->pending_attempts.size() >= kFlushRows) {
-    h5::QuietErrors quiet;
-    append_rows(impl_->file.get(), impl_->partial, kAttempts, impl_->attempt_t.mem.get(),
-                impl_->pending_attempts);
-  }
+  buffer_rows(impl_->file.get(), impl_->partial, kAttempts, impl_->attempt_t.mem.get(),
+              impl_->pending_attempts, events);
 }
 
 void RunFileWriter::append(std::span<const OutflowEvent> events) {
   impl_->require_open();
-  impl_->pending_outflow.insert(impl_->pending_outflow.end(), events.begin(), events.end());
-  if (impl_->pending_outflow.size() >= kFlushRows) {
-    h5::QuietErrors quiet;
-    append_rows(impl_->file.get(), impl_->partial, kOutflow, impl_->outflow_t.mem.get(),
-                impl_->pending_outflow);
-  }
+  buffer_rows(impl_->file.get(), impl_->partial, kOutflow, impl_->outflow_t.mem.get(), impl_->pending_outflow,
+              events);
 }
 
 void RunFileWriter::append(std::span<const FeedEvent> events) {
   impl_->require_open();
-  impl_->pending_feed.insert(impl_->pending_feed.end(), events.begin(), events.end());
-  if (impl_->pending_feed.size() >= kFlushRows) {
-    h5::QuietErrors quiet;
-    append_rows(impl_->file.get(), impl_->partial, kFeed, impl_->feed_t.mem.get(), impl_->pending_feed);
-  }
+  buffer_rows(impl_->file.get(), impl_->partial, kFeed, impl_->feed_t.mem.get(), impl_->pending_feed, events);
 }
 
 void RunFileWriter::write_snapshot(const Snapshot& s) {
@@ -812,7 +814,8 @@ RunData read_run(const std::string& path) {
 }
 
 std::string design_label(const RunData& run, const std::string& source) {
-  return run.config.design.name.empty() ? std::filesystem::path(source).stem().string() : run.config.design.name;
+  return run.config.design.name.empty() ? std::filesystem::path(source).stem().string()
+                                        : run.config.design.name;
 }
 
 }  // namespace sift::core
