@@ -35,7 +35,7 @@ Engine::Engine(const EngineConfig& config, Deck deck) : config_(config), deck_(s
   threads_ = 1;
 #endif
   config_.threads = threads_;
-  ghosts_.resize(threads_);
+  scratch_.resize(threads_);
 }
 
 void Engine::add(const ParticleInit& p) {
@@ -79,7 +79,7 @@ void Engine::rebuild() {
   const auto offsets = list_.offsets();
   const auto nbr = list_.neighbors();
   for (int t = 0; t < threads_; ++t) {
-    auto& g = ghosts_[t];
+    auto& g = scratch_[t].ghosts;
     g.slot.clear();
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
     for (std::size_t i = lo; i < hi; ++i)
@@ -159,96 +159,192 @@ void Engine::compute_forces() {
 
 template <class D>
 void Engine::compute_forces_with(const D& deck) {
-  auto& p = particles_;
-  const auto offsets = list_.offsets();
-  const auto nbr = list_.neighbors();
-  const auto sqrt_rbar = list_.sqrt_reduced_radius();
-  const auto hist = list_.history();
-  const auto touching = list_.touching();
-  const ContactLaw pair_law = config_.pair_law, deck_law = config_.deck_law;
-  const Periodicity box = config_.box;
-  const double dt = config_.time_step;
-  const Vec3 deck_shift = deck_displacement() + config_.deck_origin;
-  const Vec3 deck_vel = deck_velocity();
   std::int64_t pair_contacts = 0, deck_contacts = 0;
   bool wrong_team = false;
-
 #pragma omp parallel num_threads(threads_) reduction(+ : pair_contacts, deck_contacts) reduction(|| : wrong_team)
   {
     const int t = thread_id();
     wrong_team = thread_count() != threads_;
-    const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
-    Ghosts& gh = ghosts_[t];
-    std::fill(gh.load.begin(), gh.load.end(), Load{});  // loads of own slots were cleared by the kick
-
-    DeckTouch touch[kMaxDeckTouches];
-    for (std::size_t i = lo; i < hi; ++i) {
-      if (dead_[i]) continue;
-      const Vec3 xi = p.x[i], vi = p.v[i], wi = p.w[i];
-      const double ri = p.radius[i];
-      Load li;
-      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-        const std::uint32_t j = nbr[k];
-        const Vec3 d = box.wrap(xi - p.x[j]);
-        const double rj = p.radius[j];
-        const double reach = ri + rj;
-        const double r2 = norm2(d);
-        if (r2 >= reach * reach) {
-          if (touching[k]) {
-            touching[k] = 0;
-            hist[k] = {};
-          }
-          continue;
-        }
-        const double dist = std::sqrt(r2);
-        const Vec3 n = d * (1.0 / dist);
-        const Vec3 vrel = contact_velocity(vi, wi, ri, p.v[j], p.w[j], rj, n);
-        const ContactResult c = resolve_contact(pair_law, hist[k], n, reach - dist, sqrt_rbar[k], vrel, dt);
-        touching[k] = 1;
-        ++pair_contacts;
-        li.force += c.force;
-        li.torque += ri * c.torque_dir;
-        li.rolling += rolling_moment(pair_law.rolling, ri, c.normal_force);
-        Load lj;
-        lj.force = -c.force;
-        lj.torque = rj * c.torque_dir;
-        lj.rolling = rolling_moment(pair_law.rolling, rj, c.normal_force);
-        if (j < hi) {
-          p.load[j] += lj;
-        } else {
-          const auto it = std::lower_bound(gh.slot.begin(), gh.slot.end(), j);
-          gh.load[static_cast<std::size_t>(it - gh.slot.begin())] += lj;
-        }
-      }
-
-      // Deck: resolved in the deck's own (moving) frame; every touching feature keeps its own history.
-      const int nt = deck.touches(xi - deck_shift, ri, touch);
-      if (nt > 0 || p.deck_touches[i] > 0) {  // most spheres are off the deck: leave their history alone
-        DeckHistory& dh = p.deck_history[i];
-        std::int64_t keys[kMaxDeckTouches];
-        int slot_of[kMaxDeckTouches];
-        for (int q = 0; q < nt; ++q) keys[q] = touch[q].feature;
-        dh.assign(keys, nt, slot_of);
-        for (int q = 0; q < nt; ++q) {
-          TangentialHistory spare;
-          TangentialHistory* h = slot_of[q] >= 0 ? &dh.h[slot_of[q]] : &spare;
-          const Vec3 vrel = contact_velocity(vi, wi, ri, deck_vel, Vec3{}, 0.0, touch[q].normal);
-          const ContactResult c =
-              resolve_contact(deck_law, *h, touch[q].normal, touch[q].overlap, p.sqrt_radius[i], vrel, dt);
-          li.force += c.force;
-          li.torque += ri * c.torque_dir;
-          li.rolling += rolling_moment(deck_law.rolling, ri, c.normal_force);
-        }
-        p.deck_touches[i] = static_cast<std::uint8_t>(nt);
-        deck_contacts += nt;
-      }
-      p.load[i] += li;
-    }
+    StepCounts c;
+    force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, c);
+    pair_contacts += c.pair_contacts;
+    deck_contacts += c.deck_contacts;
   }
   if (wrong_team) throw core::RuntimeFailure("OpenMP gave a different thread count than requested");
-  for (const Ghosts& g : ghosts_)
-    for (std::size_t k = 0; k < g.slot.size(); ++k) p.load[g.slot[k]] += g.load[k];
+  for (const ThreadScratch& s : scratch_)
+    for (std::size_t k = 0; k < s.ghosts.slot.size(); ++k)
+      particles_.load[s.ghosts.slot[k]] += s.ghosts.load[k];
   counts_ = {pair_contacts, deck_contacts};
+}
+
+// One thread's share of the force evaluation, for the spheres in slots [lo, hi). Candidate pairs are
+// tested for touching one by one (cheap, and most are not); the touching ones queue up and are resolved
+// a batch at a time by the SIMD kernel, as are the deck contacts.
+template <class D>
+void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts) {
+  const Vec3* __restrict x = particles_.x.data();
+  const double* __restrict radius = particles_.radius.data();
+  const std::uint8_t* __restrict dead = dead_.data();
+  const std::uint32_t* __restrict offsets = list_.offsets().data();
+  const std::uint32_t* __restrict nbr = list_.neighbors().data();
+  std::uint8_t* __restrict touching = list_.touching().data();
+  TangentialHistory* __restrict hist = list_.history().data();
+  const Periodicity box = config_.box;
+  const Vec3 deck_shift = deck_displacement() + config_.deck_origin;
+  const Vec3 deck_vel = deck_velocity();
+  std::fill(s.ghosts.load.begin(), s.ghosts.load.end(), Load{});  // own slots were cleared by the kick
+  PairQueue& q = s.pairs;
+  int queued = 0;
+  DeckTouch touch[kMaxDeckTouches];
+  for (std::size_t i = lo; i < hi; ++i) {
+    if (dead[i]) continue;
+    const Vec3 xi = x[i];
+    const double ri = radius[i];
+    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+      const std::uint32_t j = nbr[k];
+      const Vec3 d = box.wrap(xi - x[j]);
+      const double reach = ri + radius[j];
+      const double r2 = norm2(d);
+      const bool now = r2 < reach * reach;
+      // Written whether or not the pair touches; only a touching one advances the queue.
+      q.k[queued] = k;
+      q.i[queued] = static_cast<std::uint32_t>(i);
+      q.j[queued] = j;
+      q.dx[queued] = d.x;
+      q.dy[queued] = d.y;
+      q.dz[queued] = d.z;
+      q.r2[queued] = r2;
+      q.reach[queued] = reach;
+      queued += now ? 1 : 0;
+      if (touching[k] && !now) hist[k] = {};  // the contact ended: its history goes with it
+      touching[k] = now ? 1 : 0;
+      if (queued == PairQueue::kCapacity) {
+        counts.pair_contacts += queued;
+        s.pair_batch.size = queued;
+        flush_pairs(s, hi);
+        queued = 0;
+      }
+    }
+
+    // Deck: resolved in the deck's own (moving) frame; every touching feature keeps its own history.
+    const int nt = deck.touches(xi - deck_shift, ri, touch);
+    if (nt > 0 ||
+        particles_.deck_touches[i] > 0) {  // most spheres are off the deck: leave their history alone
+      DeckHistory& dh = particles_.deck_history[i];
+      std::int64_t keys[kMaxDeckTouches];
+      int slot_of[kMaxDeckTouches];
+      for (int m = 0; m < nt; ++m) keys[m] = touch[m].feature;
+      dh.assign(keys, nt, slot_of);
+      const Vec3 vi = particles_.v[i], wi = particles_.w[i];
+      ContactBatch& b = s.deck_batch;
+      for (int m = 0; m < nt; ++m) {
+        const int c = b.size++;
+        const Vec3& n = touch[m].normal;
+        const Vec3 vrel = contact_velocity(vi, wi, ri, deck_vel, Vec3{}, 0.0, n);
+        b.nx[c] = n.x;
+        b.ny[c] = n.y;
+        b.nz[c] = n.z;
+        b.overlap[c] = touch[m].overlap;
+        b.sqrt_rbar[c] = particles_.sqrt_radius[i];
+        b.vx[c] = vrel.x;
+        b.vy[c] = vrel.y;
+        b.vz[c] = vrel.z;
+        TangentialHistory* h = slot_of[m] >= 0 ? &dh.h[slot_of[m]] : nullptr;
+        b.set_history(c, h ? h->xi : Vec3{});
+        s.decks.i[c] = static_cast<std::uint32_t>(i);
+        s.decks.h[c] = h;
+        if (b.full()) flush_decks(s);
+      }
+      particles_.deck_touches[i] = static_cast<std::uint8_t>(nt);
+      counts.deck_contacts += nt;
+    }
+  }
+  counts.pair_contacts += queued;
+  s.pair_batch.size = queued;
+  flush_pairs(s, hi);
+  flush_decks(s);
+}
+
+// Resolves the queued pairs and adds their loads: sphere i's own slot, and j's own slot or ghost.
+void Engine::flush_pairs(ThreadScratch& s, std::size_t hi) {
+  PairQueue& q = s.pairs;
+  ContactBatch& b = s.pair_batch;
+  const int count = b.size;
+  if (count == 0) return;
+  const Vec3* __restrict v = particles_.v.data();
+  const Vec3* __restrict w = particles_.w.data();
+  const double* __restrict radius = particles_.radius.data();
+  const double* __restrict sqrt_rbar = list_.sqrt_reduced_radius().data();
+  TangentialHistory* __restrict hist = list_.history().data();
+  Load* __restrict load = particles_.load.data();
+  for (int c = 0; c < count; ++c) {  // gather
+    const std::uint32_t i = q.i[c], j = q.j[c];
+    const Vec3 dv = v[i] - v[j];
+    const Vec3 ws = radius[i] * w[i] + radius[j] * w[j];
+    b.vx[c] = dv.x;
+    b.vy[c] = dv.y;
+    b.vz[c] = dv.z;
+    q.wx[c] = ws.x;
+    q.wy[c] = ws.y;
+    q.wz[c] = ws.z;
+    b.sqrt_rbar[c] = sqrt_rbar[q.k[c]];
+    b.set_history(c, hist[q.k[c]].xi);
+  }
+#pragma omp simd
+  for (int c = 0; c < count; ++c) {  // contact geometry; the relative velocity as contact_velocity has it
+    const double dist = std::sqrt(q.r2[c]);
+    const Vec3 n = Vec3{q.dx[c], q.dy[c], q.dz[c]} * (1.0 / dist);
+    const Vec3 vrel = Vec3{b.vx[c], b.vy[c], b.vz[c]} - cross(Vec3{q.wx[c], q.wy[c], q.wz[c]}, n);
+    b.nx[c] = n.x;
+    b.ny[c] = n.y;
+    b.nz[c] = n.z;
+    b.overlap[c] = q.reach[c] - dist;
+    b.vx[c] = vrel.x;
+    b.vy[c] = vrel.y;
+    b.vz[c] = vrel.z;
+  }
+  const ContactLaw& law = config_.pair_law;
+  b.resolve(law, config_.time_step);
+  Ghosts& gh = s.ghosts;
+  for (int c = 0; c < count; ++c) {  // scatter
+    const std::uint32_t i = q.i[c], j = q.j[c];
+    hist[q.k[c]].xi = b.history(c);
+    const Vec3 f = b.force(c), td = b.torque_dir(c);
+    const double ri = radius[i], rj = radius[j];
+    Load& li = load[i];
+    li.force += f;
+    li.torque += ri * td;
+    li.rolling += rolling_moment(law.rolling, ri, b.fn[c]);
+    Load lj;
+    lj.force = -f;
+    lj.torque = rj * td;
+    lj.rolling = rolling_moment(law.rolling, rj, b.fn[c]);
+    if (j < hi) {
+      load[j] += lj;
+    } else {
+      const auto it = std::lower_bound(gh.slot.begin(), gh.slot.end(), j);
+      gh.load[static_cast<std::size_t>(it - gh.slot.begin())] += lj;
+    }
+  }
+  b.size = 0;
+}
+
+// Resolves the queued deck contacts, keeps their histories and adds the loads on the spheres.
+void Engine::flush_decks(ThreadScratch& s) {
+  ContactBatch& b = s.deck_batch;
+  if (b.size == 0) return;
+  const ContactLaw& law = config_.deck_law;
+  b.resolve(law, config_.time_step);
+  for (int c = 0; c < b.size; ++c) {
+    if (s.decks.h[c]) s.decks.h[c]->xi = b.history(c);
+    const std::uint32_t i = s.decks.i[c];
+    const double ri = particles_.radius[i];
+    Load& l = particles_.load[i];
+    l.force += b.force(c);
+    l.torque += ri * b.torque_dir(c);
+    l.rolling += rolling_moment(law.rolling, ri, b.fn[c]);
+  }
+  b.size = 0;
 }
 
 void Engine::save(StateWriter& out) {
@@ -295,7 +391,8 @@ std::size_t Engine::memory_bytes() const {
       p.id.capacity() * 8 + p.size_class.capacity() * 4 + p.deck_touches.capacity() +
       p.deck_history.capacity() * sizeof(DeckHistory) + dead_.capacity();
   b += list_.memory_bytes() + carried_.capacity() * sizeof(NeighborList::TouchingPair);
-  for (const auto& g : ghosts_) b += g.slot.capacity() * 4 + g.load.capacity() * sizeof(Load);
+  for (const auto& s : scratch_)
+    b += sizeof(ThreadScratch) + s.ghosts.slot.capacity() * 4 + s.ghosts.load.capacity() * sizeof(Load);
   return b;
 }
 

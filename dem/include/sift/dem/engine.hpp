@@ -12,6 +12,7 @@
 #include <variant>
 #include <vector>
 
+#include "sift/dem/contact_batch.hpp"
 #include "sift/dem/contact_law.hpp"
 #include "sift/dem/deck_motion.hpp"
 #include "sift/dem/deck_touch.hpp"
@@ -134,12 +135,35 @@ class Engine {
   std::int64_t steps_ = 0;
   StepCounts counts_;
 
-  // Ghost loads: for each thread, the sorted slots beyond its range that its pairs touch, and loads.
+  // Per thread: ghost loads (the sorted slots beyond its range that its pairs touch, and their loads)
+  // and the contact batches its force pass fills and resolves.
   struct Ghosts {
     std::vector<std::uint32_t> slot;
     std::vector<Load> load;
   };
-  std::vector<Ghosts> ghosts_;
+  struct PairQueue {  // pairs found touching, with what the batch needs besides the law
+    static constexpr int kCapacity = ContactBatch::kCapacity;
+    alignas(64) std::uint32_t k[kCapacity], i[kCapacity], j[kCapacity];  // list entry, spheres
+    alignas(64) double dx[kCapacity], dy[kCapacity], dz[kCapacity];      // separation x_i - x_j
+    alignas(64) double r2[kCapacity], reach[kCapacity];                  // |d|^2, R_i + R_j
+    alignas(64) double wx[kCapacity], wy[kCapacity], wz[kCapacity];      // R_i w_i + R_j w_j
+  };
+  struct DeckQueue {  // deck contacts: sphere and history slot (null: no slot left) per lane
+    std::uint32_t i[ContactBatch::kCapacity];
+    TangentialHistory* h[ContactBatch::kCapacity];
+  };
+  struct ThreadScratch {
+    Ghosts ghosts;
+    PairQueue pairs;
+    ContactBatch pair_batch;
+    DeckQueue decks;
+    ContactBatch deck_batch;
+  };
+  std::vector<ThreadScratch> scratch_;
+  template <class D>
+  void force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts);
+  void flush_pairs(ThreadScratch& s, std::size_t hi);
+  void flush_decks(ThreadScratch& s);
   std::vector<std::uint32_t> order_, new_of_old_;
 };
 

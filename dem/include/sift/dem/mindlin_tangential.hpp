@@ -25,6 +25,10 @@ struct TangentialHistory {
 };
 
 /// Updates the history for this step and returns the tangential force on sphere i.
+/// Written without branches (selects only) so that the batch kernel runs it in SIMD lanes; the cases
+/// are: sticking (|xi| < xi_max, partial mobilisation), sliding (|xi| >= xi_max: xi is capped and the full
+/// Coulomb force acts; this includes mu_s = 0, where xi_max = 0 and the history is cleared), and
+/// |xi| = 0 (no force).
 inline Vec3 mindlin_tangential_force(const MindlinTangentialParams& p, TangentialHistory& h, const Vec3& n,
                                      const Vec3& tangential_velocity, double overlap, double normal_force,
                                      double dt) {
@@ -33,18 +37,12 @@ inline Vec3 mindlin_tangential_force(const MindlinTangentialParams& p, Tangentia
   xi += tangential_velocity * dt;
   const double xi_max = p.sliding_friction * p.ratio * overlap;
   const double len = norm(xi);
-  if (len == 0.0 || xi_max <= 0.0) {
-    h.xi = (xi_max <= 0.0) ? Vec3{} : xi;
-    return {};
-  }
-  const double inv_len = 1.0 / len;
-  if (len >= xi_max) {  // sliding: xi is capped and the full Coulomb force acts
-    h.xi = xi * (xi_max * inv_len);
-    return xi * (-p.sliding_friction * normal_force * inv_len);
-  }
-  h.xi = xi;
-  const double u = 1.0 - len / xi_max;              // in (0, 1]
+  const double inv_len = 1.0 / (len > 0.0 ? len : 1.0);  // xi = 0 gives zero force either way
+  const bool sliding = len >= xi_max;
+  const double ratio = len / (xi_max > 0.0 ? xi_max : 1.0);
+  const double u = sliding ? 0.0 : 1.0 - ratio;     // in [0, 1]
   const double mobilised = 1.0 - u * std::sqrt(u);  // 1 - (1 - xi/xi_max)^{3/2}
+  h.xi = xi * (sliding ? xi_max * inv_len : 1.0);
   return xi * (-p.sliding_friction * normal_force * mobilised * inv_len);
 }
 
