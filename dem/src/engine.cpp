@@ -274,20 +274,20 @@ void Engine::flush_pairs(ThreadScratch& s, std::size_t hi) {
   const Vec3* __restrict v = particles_.v.data();
   const Vec3* __restrict w = particles_.w.data();
   const double* __restrict radius = particles_.radius.data();
-  const double* __restrict sqrt_rbar = list_.sqrt_reduced_radius().data();
   TangentialHistory* __restrict hist = list_.history().data();
   Load* __restrict load = particles_.load.data();
   for (int c = 0; c < count; ++c) {  // gather
     const std::uint32_t i = q.i[c], j = q.j[c];
     const Vec3 dv = v[i] - v[j];
-    const Vec3 ws = radius[i] * w[i] + radius[j] * w[j];
+    const double ri = radius[i], rj = radius[j];
+    const Vec3 ws = ri * w[i] + rj * w[j];
     b.vx[c] = dv.x;
     b.vy[c] = dv.y;
     b.vz[c] = dv.z;
     q.wx[c] = ws.x;
     q.wy[c] = ws.y;
     q.wz[c] = ws.z;
-    b.sqrt_rbar[c] = sqrt_rbar[q.k[c]];
+    b.sqrt_rbar[c] = ri * rj;  // made sqrt(R_bar) below
     b.set_history(c, hist[q.k[c]].xi);
   }
 #pragma omp simd
@@ -299,6 +299,7 @@ void Engine::flush_pairs(ThreadScratch& s, std::size_t hi) {
     b.ny[c] = n.y;
     b.nz[c] = n.z;
     b.overlap[c] = q.reach[c] - dist;
+    b.sqrt_rbar[c] = std::sqrt(b.sqrt_rbar[c] / q.reach[c]);  // R_bar = R_i R_j / (R_i + R_j)
     b.vx[c] = vrel.x;
     b.vy[c] = vrel.y;
     b.vz[c] = vrel.z;

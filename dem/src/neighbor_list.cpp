@@ -129,7 +129,6 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
 
   offsets_.assign(n + 1, 0);
   neighbor_.clear();
-  sqrt_rbar_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const int c = cell_[i];
     const int cx = c % g.n[0], cz = (c / g.n[0]) % g.n[2], cy = c / (g.n[0] * g.n[2]);
@@ -149,10 +148,6 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
           }
         }
     std::sort(neighbor_.begin() + first, neighbor_.end());  // ascending j: history lookup by bisection
-    for (std::size_t k = first; k < neighbor_.size(); ++k) {
-      const double rj = p.radius[neighbor_[k]];
-      sqrt_rbar_.push_back(std::sqrt(ri * rj / (ri + rj)));
-    }
     offsets_[i + 1] = static_cast<std::uint32_t>(neighbor_.size());
   }
   history_.assign(neighbor_.size(), {});
@@ -201,8 +196,8 @@ bool NeighborList::stale(const Particles& p, std::span<const std::uint8_t> dead,
 
 std::size_t NeighborList::memory_bytes() const {
   return offsets_.capacity() * sizeof(std::uint32_t) + neighbor_.capacity() * sizeof(std::uint32_t) +
-         sqrt_rbar_.capacity() * sizeof(double) + history_.capacity() * sizeof(TangentialHistory) +
-         touching_.capacity() + x_build_.capacity() * sizeof(Vec3) +
+         history_.capacity() * sizeof(TangentialHistory) + touching_.capacity() +
+         x_build_.capacity() * sizeof(Vec3) +
          (cell_start_.capacity() + cell_count_.capacity()) * sizeof(std::uint32_t) +
          cell_.capacity() * sizeof(int);
 }

@@ -1,7 +1,7 @@
 #pragma once
 // Verlet neighbour lists built from linked cells. A half list: each pair (i, j) appears once, under
-// i < j, with everything the pair loop needs per entry (j, sqrt of the reduced radius, the contact's
-// tangential history). Built when some particle has moved more than half the skin since the last build;
+// i < j, with what the pair loop needs per entry (j, whether the pair touches, the contact's tangential
+// history). Built when some particle has moved more than half the skin since the last build;
 // histories of touching pairs are carried into the new list, through any reordering of the particles.
 #include <cmath>
 #include <cstdint>
@@ -35,8 +35,9 @@ struct Periodicity {
   }
   /// Brings a position into the primary cell [0, x) x [0, y) along the periodic directions.
   void wrap_position(Vec3& p) const {
-    if (x > 0) p.x -= x * std::floor(p.x / x);
-    if (y > 0) p.y -= y * std::floor(p.y / y);
+    // Tested first: a step moves a sphere far less than a period, so it is nearly always inside.
+    if (x > 0 && (p.x < 0 || p.x >= x)) p.x -= x * std::floor(p.x / x);
+    if (y > 0 && (p.y < 0 || p.y >= y)) p.y -= y * std::floor(p.y / y);
   }
 };
 
@@ -72,7 +73,6 @@ class NeighborList {
   std::size_t pairs() const { return neighbor_.size(); }
   std::span<const std::uint32_t> offsets() const { return offsets_; }
   std::span<const std::uint32_t> neighbors() const { return neighbor_; }
-  std::span<const double> sqrt_reduced_radius() const { return sqrt_rbar_; }
   std::span<TangentialHistory> history() { return history_; }
   std::span<const TangentialHistory> history() const { return history_; }
   std::span<std::uint8_t> touching() { return touching_; }
@@ -91,7 +91,6 @@ class NeighborList {
   int cell_of(const Grid& g, const Vec3& x) const;
 
   std::vector<std::uint32_t> offsets_, neighbor_;
-  std::vector<double> sqrt_rbar_;
   std::vector<TangentialHistory> history_;
   std::vector<std::uint8_t> touching_;
   std::vector<Vec3> x_build_;
