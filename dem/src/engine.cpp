@@ -177,9 +177,10 @@ void Engine::compute_forces_with(const D& deck) {
   counts_ = {pair_contacts, deck_contacts};
 }
 
-// One thread's share of the force evaluation, for the spheres in slots [lo, hi). Candidate pairs are
-// tested for touching one by one (cheap, and most are not); the touching ones queue up and are resolved
-// a batch at a time by the SIMD kernel, as are the deck contacts.
+// One thread's share of the force evaluation, for the spheres in slots [lo, hi). The candidate pairs of
+// its rows are taken a chunk at a time: first the touching test over the whole chunk in SIMD lanes, then
+// the touching ones queue up and are resolved a batch at a time by the SIMD kernel, as are the deck
+// contacts. Dead spheres need no test: they are parked far from everything and never touch.
 template <class D>
 void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts) {
   const Vec3* __restrict x = particles_.x.data();
@@ -187,81 +188,100 @@ void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const 
   const std::uint8_t* __restrict dead = dead_.data();
   const std::uint32_t* __restrict offsets = list_.offsets().data();
   const std::uint32_t* __restrict nbr = list_.neighbors().data();
+  const std::uint32_t* __restrict owner = list_.owners().data();
   std::uint8_t* __restrict touching = list_.touching().data();
   TangentialHistory* __restrict hist = list_.history().data();
   const Periodicity box = config_.box;
-  const Vec3 deck_shift = deck_displacement() + config_.deck_origin;
-  const Vec3 deck_vel = deck_velocity();
   std::fill(s.ghosts.load.begin(), s.ghosts.load.end(), Load{});  // own slots were cleared by the kick
+
+  CandidateChunk& ch = s.chunk;
   PairQueue& q = s.pairs;
   int queued = 0;
-  DeckTouch touch[kMaxDeckTouches];
-  for (std::size_t i = lo; i < hi; ++i) {
-    if (dead[i]) continue;
-    const Vec3 xi = x[i];
-    const double ri = radius[i];
-    for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-      const std::uint32_t j = nbr[k];
-      const Vec3 d = box.wrap(xi - x[j]);
-      const double reach = ri + radius[j];
+  const std::uint32_t k_end = offsets[hi];
+  for (std::uint32_t k0 = offsets[lo]; k0 < k_end; k0 += CandidateChunk::kSize) {
+    const int n = static_cast<int>(std::min<std::uint32_t>(CandidateChunk::kSize, k_end - k0));
+#pragma omp simd
+    for (int e = 0; e < n; ++e) {
+      const std::uint32_t i = owner[k0 + e], j = nbr[k0 + e];
+      const Vec3 d = box.wrap(x[i] - x[j]);
+      const double reach = radius[i] + radius[j];
       const double r2 = norm2(d);
-      const bool now = r2 < reach * reach;
-      // Written whether or not the pair touches; only a touching one advances the queue.
+      ch.dx[e] = d.x;
+      ch.dy[e] = d.y;
+      ch.dz[e] = d.z;
+      ch.r2[e] = r2;
+      ch.reach[e] = reach;
+      ch.touches[e] = r2 < reach * reach ? 1 : 0;
+    }
+    int hits = 0;
+    for (int e = 0; e < n; ++e) {
+      const std::uint32_t k = k0 + static_cast<std::uint32_t>(e);
+      const std::uint8_t now = ch.touches[e];
+      // One branch, on contacts that end (rare), not on the pairs that touch (frequent, unpredictable).
+      if (touching[k] > now) hist[k] = {};  // the contact ended: its history goes with it
+      touching[k] = now;
+      ch.hit[hits] = e;  // written always, kept only for a touching pair
+      hits += now;
+    }
+    counts.pair_contacts += hits;
+    for (int h = 0; h < hits; ++h) {
+      const int e = ch.hit[h];
+      const std::uint32_t k = k0 + static_cast<std::uint32_t>(e);
       q.k[queued] = k;
-      q.i[queued] = static_cast<std::uint32_t>(i);
-      q.j[queued] = j;
-      q.dx[queued] = d.x;
-      q.dy[queued] = d.y;
-      q.dz[queued] = d.z;
-      q.r2[queued] = r2;
-      q.reach[queued] = reach;
-      queued += now ? 1 : 0;
-      if (touching[k] && !now) hist[k] = {};  // the contact ended: its history goes with it
-      touching[k] = now ? 1 : 0;
-      if (queued == PairQueue::kCapacity) {
-        counts.pair_contacts += queued;
+      q.i[queued] = owner[k];
+      q.j[queued] = nbr[k];
+      q.dx[queued] = ch.dx[e];
+      q.dy[queued] = ch.dy[e];
+      q.dz[queued] = ch.dz[e];
+      q.r2[queued] = ch.r2[e];
+      q.reach[queued] = ch.reach[e];
+      if (++queued == PairQueue::kCapacity) {
         s.pair_batch.size = queued;
         flush_pairs(s, hi);
         queued = 0;
       }
     }
-
-    // Deck: resolved in the deck's own (moving) frame; every touching feature keeps its own history.
-    const int nt = deck.touches(xi - deck_shift, ri, touch);
-    if (nt > 0 ||
-        particles_.deck_touches[i] > 0) {  // most spheres are off the deck: leave their history alone
-      DeckHistory& dh = particles_.deck_history[i];
-      std::int64_t keys[kMaxDeckTouches];
-      int slot_of[kMaxDeckTouches];
-      for (int m = 0; m < nt; ++m) keys[m] = touch[m].feature;
-      dh.assign(keys, nt, slot_of);
-      const Vec3 vi = particles_.v[i], wi = particles_.w[i];
-      ContactBatch& b = s.deck_batch;
-      for (int m = 0; m < nt; ++m) {
-        const int c = b.size++;
-        const Vec3& n = touch[m].normal;
-        const Vec3 vrel = contact_velocity(vi, wi, ri, deck_vel, Vec3{}, 0.0, n);
-        b.nx[c] = n.x;
-        b.ny[c] = n.y;
-        b.nz[c] = n.z;
-        b.overlap[c] = touch[m].overlap;
-        b.sqrt_rbar[c] = particles_.sqrt_radius[i];
-        b.vx[c] = vrel.x;
-        b.vy[c] = vrel.y;
-        b.vz[c] = vrel.z;
-        TangentialHistory* h = slot_of[m] >= 0 ? &dh.h[slot_of[m]] : nullptr;
-        b.set_history(c, h ? h->xi : Vec3{});
-        s.decks.i[c] = static_cast<std::uint32_t>(i);
-        s.decks.h[c] = h;
-        if (b.full()) flush_decks(s);
-      }
-      particles_.deck_touches[i] = static_cast<std::uint8_t>(nt);
-      counts.deck_contacts += nt;
-    }
   }
-  counts.pair_contacts += queued;
   s.pair_batch.size = queued;
   flush_pairs(s, hi);
+
+  // Deck: resolved in the deck's own (moving) frame; every touching feature keeps its own history.
+  const Vec3 deck_shift = deck_displacement() + config_.deck_origin;
+  const Vec3 deck_vel = deck_velocity();
+  DeckTouch touch[kMaxDeckTouches];
+  for (std::size_t i = lo; i < hi; ++i) {
+    if (dead[i]) continue;
+    const double ri = radius[i];
+    const int nt = deck.touches(x[i] - deck_shift, ri, touch);
+    if (nt == 0 && particles_.deck_touches[i] == 0) continue;  // off the deck: leave its history alone
+    DeckHistory& dh = particles_.deck_history[i];
+    std::int64_t keys[kMaxDeckTouches];
+    int slot_of[kMaxDeckTouches];
+    for (int m = 0; m < nt; ++m) keys[m] = touch[m].feature;
+    dh.assign(keys, nt, slot_of);
+    const Vec3 vi = particles_.v[i], wi = particles_.w[i];
+    ContactBatch& b = s.deck_batch;
+    for (int m = 0; m < nt; ++m) {
+      const int c = b.size++;
+      const Vec3& n = touch[m].normal;
+      const Vec3 vrel = contact_velocity(vi, wi, ri, deck_vel, Vec3{}, 0.0, n);
+      b.nx[c] = n.x;
+      b.ny[c] = n.y;
+      b.nz[c] = n.z;
+      b.overlap[c] = touch[m].overlap;
+      b.sqrt_rbar[c] = particles_.sqrt_radius[i];
+      b.vx[c] = vrel.x;
+      b.vy[c] = vrel.y;
+      b.vz[c] = vrel.z;
+      TangentialHistory* h = slot_of[m] >= 0 ? &dh.h[slot_of[m]] : nullptr;
+      b.set_history(c, h ? h->xi : Vec3{});
+      s.decks.i[c] = static_cast<std::uint32_t>(i);
+      s.decks.h[c] = h;
+      if (b.full()) flush_decks(s);
+    }
+    particles_.deck_touches[i] = static_cast<std::uint8_t>(nt);
+    counts.deck_contacts += nt;
+  }
   flush_decks(s);
 }
 

@@ -150,6 +150,9 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
     std::sort(neighbor_.begin() + first, neighbor_.end());  // ascending j: history lookup by bisection
     offsets_[i + 1] = static_cast<std::uint32_t>(neighbor_.size());
   }
+  owner_.resize(neighbor_.size());
+  for (std::size_t i = 0; i < n; ++i)
+    std::fill(owner_.begin() + offsets_[i], owner_.begin() + offsets_[i + 1], static_cast<std::uint32_t>(i));
   history_.assign(neighbor_.size(), {});
   touching_.assign(neighbor_.size(), 0);
   x_build_.assign(p.x.begin(), p.x.end());
@@ -195,7 +198,8 @@ bool NeighborList::stale(const Particles& p, std::span<const std::uint8_t> dead,
 }
 
 std::size_t NeighborList::memory_bytes() const {
-  return offsets_.capacity() * sizeof(std::uint32_t) + neighbor_.capacity() * sizeof(std::uint32_t) +
+  return offsets_.capacity() * sizeof(std::uint32_t) +
+         (neighbor_.capacity() + owner_.capacity()) * sizeof(std::uint32_t) +
          history_.capacity() * sizeof(TangentialHistory) + touching_.capacity() +
          x_build_.capacity() * sizeof(Vec3) +
          (cell_start_.capacity() + cell_count_.capacity()) * sizeof(std::uint32_t) +

@@ -148,12 +148,20 @@ class Engine {
     alignas(64) double r2[kCapacity], reach[kCapacity];                  // |d|^2, R_i + R_j
     alignas(64) double wx[kCapacity], wy[kCapacity], wz[kCapacity];      // R_i w_i + R_j w_j
   };
+  struct CandidateChunk {  // the touching test of a run of list entries, done in SIMD lanes
+    static constexpr int kSize = 512;
+    alignas(64) double dx[kSize], dy[kSize], dz[kSize];  // x_i - x_j (minimum image)
+    alignas(64) double r2[kSize], reach[kSize];
+    alignas(64) std::uint8_t touches[kSize];
+    alignas(64) std::int32_t hit[kSize];  // the touching ones, in order
+  };
   struct DeckQueue {  // deck contacts: sphere and history slot (null: no slot left) per lane
     std::uint32_t i[ContactBatch::kCapacity];
     TangentialHistory* h[ContactBatch::kCapacity];
   };
   struct ThreadScratch {
     Ghosts ghosts;
+    CandidateChunk chunk;
     PairQueue pairs;
     ContactBatch pair_batch;
     DeckQueue decks;

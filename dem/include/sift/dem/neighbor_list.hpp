@@ -73,6 +73,8 @@ class NeighborList {
   std::size_t pairs() const { return neighbor_.size(); }
   std::span<const std::uint32_t> offsets() const { return offsets_; }
   std::span<const std::uint32_t> neighbors() const { return neighbor_; }
+  /// Per entry, the sphere i of its row (so that entries can be processed as one flat run).
+  std::span<const std::uint32_t> owners() const { return owner_; }
   std::span<TangentialHistory> history() { return history_; }
   std::span<const TangentialHistory> history() const { return history_; }
   std::span<std::uint8_t> touching() { return touching_; }
@@ -90,7 +92,7 @@ class NeighborList {
                  double max_radius) const;
   int cell_of(const Grid& g, const Vec3& x) const;
 
-  std::vector<std::uint32_t> offsets_, neighbor_;
+  std::vector<std::uint32_t> offsets_, neighbor_, owner_;
   std::vector<TangentialHistory> history_;
   std::vector<std::uint8_t> touching_;
   std::vector<Vec3> x_build_;
