@@ -122,18 +122,31 @@ void Engine::step() {
   {
     const int t = thread_id();
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
-    auto& p = particles_;
     const Vec3 g = config_.gravity;
+    const Periodicity box = config_.box;
+    Vec3* __restrict x = particles_.x.data();
+    Vec3* __restrict v = particles_.v.data();
+    Vec3* __restrict w = particles_.w.data();
+    Load* __restrict load = particles_.load.data();
+    const double* __restrict inv_mass = particles_.inv_mass.data();
+    const double* __restrict inv_inertia = particles_.inv_inertia.data();
+    const std::uint8_t* __restrict dead = dead_.data();
+    // Without branches: a dead sphere has no velocity, spin or load, and is kicked by 0.
+#pragma omp simd reduction(| : stale)
     for (std::size_t i = lo; i < hi; ++i) {
-      if (dead_[i]) continue;
-      Load& l = p.load[i];
-      p.v[i] += first * (l.force * p.inv_mass[i] + g);
-      p.w[i] += (first * p.inv_inertia[i]) * l.torque;
-      apply_rolling_moment(p.w[i], l.rolling, p.inv_inertia[i], first);
+      const bool live = dead[i] == 0;
+      const double h = live ? first : 0.0;
+      Load& l = load[i];
+      const Vec3 vi = v[i] + h * (l.force * inv_mass[i] + g);
+      Vec3 wi = w[i] + (h * inv_inertia[i]) * l.torque;
+      apply_rolling_moment(wi, l.rolling, inv_inertia[i], h);
+      v[i] = vi;
+      w[i] = wi;
       l.clear();  // consumed: the force pass adds into cleared loads
-      p.x[i] += dt * p.v[i];
-      config_.box.wrap_position(p.x[i]);
-      stale |= list_.moved_too_far(i, p.x[i], config_.box) ? 1 : 0;
+      Vec3 xi = x[i] + dt * vi;
+      box.wrap_position(xi);
+      x[i] = xi;
+      stale |= (live && list_.moved_too_far(i, xi, box)) ? 1 : 0;
     }
   }
   synced_ = false;

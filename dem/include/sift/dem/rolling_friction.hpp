@@ -21,12 +21,12 @@ inline double rolling_moment(const RollingFrictionParams& p, double radius, doub
 }
 
 /// Applies a rolling moment M (N m) over a time h to the spin w of a sphere with inverse inertia inv_i.
+/// Without branches: whether a sphere has contacts (M > 0) changes from sphere to sphere at random, and
+/// a mispredicted branch costs more than the square root and the division it would spare.
 inline void apply_rolling_moment(Vec3& w, double moment, double inv_inertia, double h) {
-  if (moment == 0.0) return;  // no contact this step: spare the square root
   const double spin = norm(w);
-  if (spin == 0.0) return;
   const double drop = std::min(moment * inv_inertia * h, spin);
-  w *= (spin - drop) / spin;
+  w *= spin > 0.0 ? (spin - drop) / spin : 1.0;
 }
 
 }  // namespace sift::dem
