@@ -59,6 +59,7 @@ void run(BenchFlags& f) {
   j["wall_time_s"] = r.wall_time_s;
   j["setup_time_s"] = r.setup_time_s;
   j["neighbor_builds"] = r.neighbor_builds;
+  j["prunings"] = r.prunings;
   j["neighbors_per_particle"] = r.neighbors_per_particle;
   j["damping_s"] = r.damping_s;
   j["deck"] = f.deck;
@@ -71,9 +72,11 @@ void run(BenchFlags& f) {
   std::printf("  %.4g particle-steps/s  (%.3g s timed, %.3g s settle + warm-up)\n", r.particle_steps_per_s,
               r.wall_time_s, r.setup_time_s);
   std::printf(
-      "  %.3g contacts per particle (%.3g .. %.3g), %.3g neighbours per particle, %lld neighbour builds\n",
+      "  %.3g contacts per particle (%.3g .. %.3g), %.3g neighbours per particle, %lld neighbour builds, "
+      "%lld prunings\n",
       r.contacts_per_particle, r.contacts_per_particle_min, r.contacts_per_particle_max,
-      r.neighbors_per_particle, static_cast<long long>(r.neighbor_builds));
+      r.neighbors_per_particle, static_cast<long long>(r.neighbor_builds),
+      static_cast<long long>(r.prunings));
   std::printf("  peak memory %.1f MB, engine %.0f B per particle\n", peak_memory_bytes() / 1e6,
               static_cast<double>(r.engine_memory_bytes) / static_cast<double>(r.particles));
 }

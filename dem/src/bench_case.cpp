@@ -125,6 +125,7 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
   r.particles = static_cast<std::int64_t>(e.live_count());
   r.contacts_per_particle_min = 1e300;
   const std::size_t builds0 = e.neighbor_builds();
+  const std::int64_t prunings0 = e.prunings();
   double contact_sum = 0;
   std::int64_t samples = 0;
   const auto t_start = clock::now();
@@ -150,6 +151,7 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
   r.particle_steps_per_s = static_cast<double>(r.particles) * static_cast<double>(o.steps) / r.wall_time_s;
   r.contacts_per_particle = samples ? contact_sum / samples : 0;
   r.neighbor_builds = static_cast<std::int64_t>(e.neighbor_builds() - builds0);
+  r.prunings = e.prunings() - prunings0;
   r.engine_memory_bytes = e.memory_bytes();
   r.neighbors_per_particle = static_cast<double>(e.neighbor_pairs()) / static_cast<double>(r.particles);
   return r;

@@ -90,6 +90,7 @@ void Engine::rebuild() {
     g.load.assign(g.slot.size(), Load{});
   }
   dirty_ = false;
+  pruned_valid_ = false;  // entries are numbered anew
 }
 
 void Engine::kick(std::size_t lo, std::size_t hi, double h) {
@@ -118,7 +119,8 @@ void Engine::step() {
   const double dt = config_.time_step;
   const double first = synced_ ? 0.5 * dt : dt;
   int stale = 0;
-#pragma omp parallel num_threads(threads_) reduction(| : stale)
+  double max_v2 = 0;
+#pragma omp parallel num_threads(threads_) reduction(| : stale) reduction(max : max_v2)
   {
     const int t = thread_id();
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
@@ -147,11 +149,15 @@ void Engine::step() {
       box.wrap_position(xi);
       x[i] = xi;
       stale |= (live && list_.moved_too_far(i, xi, box)) ? 1 : 0;
+      max_v2 = std::max(max_v2, norm2(vi));
     }
   }
   synced_ = false;
   time_ += dt;
   ++steps_;
+  // No sphere has moved more than this since the pruned list was made (the fastest one's path bounds all).
+  max_speed_ = std::sqrt(max_v2);
+  drift_since_prune_ += max_speed_ * dt;
   if (stale || dirty_) rebuild();
   compute_forces();
 }
@@ -174,12 +180,24 @@ template <class D>
 void Engine::compute_forces_with(const D& deck) {
   std::int64_t pair_contacts = 0, deck_contacts = 0;
   bool wrong_team = false;
+  // The pruned list holds the pairs closer than R_i + R_j + inner_skin_ when it was made; a pair left out
+  // cannot touch before the two spheres have moved inner_skin_ between them, so it serves until some
+  // sphere may have moved half of that (less a relative 1e-9, for rounding). The inner skin is chosen at
+  // each pruning so that, at the present top speed, the list serves about prune_interval steps: fast
+  // spheres get a wider one, a bed at rest a thin one.
+  const bool prune = !pruned_valid_ || drift_since_prune_ >= 0.5 * inner_skin_ * (1.0 - 1e-9);
+  if (prune)
+    inner_skin_ = config_.prune_interval > 0
+                      ? std::clamp(2.0 * max_speed_ * config_.time_step * config_.prune_interval,
+                                   1e-3 * config_.skin, config_.skin)
+                      : 0.0;
+  const double inner_skin = inner_skin_;
 #pragma omp parallel num_threads(threads_) reduction(+ : pair_contacts, deck_contacts) reduction(|| : wrong_team)
   {
     const int t = thread_id();
     wrong_team = thread_count() != threads_;
     StepCounts c;
-    force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, c);
+    force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, c, prune ? inner_skin : -1.0);
     pair_contacts += c.pair_contacts;
     deck_contacts += c.deck_contacts;
   }
@@ -188,14 +206,24 @@ void Engine::compute_forces_with(const D& deck) {
     for (std::size_t k = 0; k < s.ghosts.slot.size(); ++k)
       particles_.load[s.ghosts.slot[k]] += s.ghosts.load[k];
   counts_ = {pair_contacts, deck_contacts};
+  if (prune) {
+    drift_since_prune_ = 0;
+    pruned_valid_ = inner_skin > 0;
+    ++prunings_;
+  }
 }
 
 // One thread's share of the force evaluation, for the spheres in slots [lo, hi). The candidate pairs of
 // its rows are taken a chunk at a time: first the touching test over the whole chunk in SIMD lanes, then
 // the touching ones queue up and are resolved a batch at a time by the SIMD kernel, as are the deck
 // contacts. Dead spheres need no test: they are parked far from everything and never touch.
+//
+// The candidates are the thread's pruned list, or, with prune_skin >= 0, all its entries of the Verlet
+// list: those closer than R_i + R_j + prune_skin then make the new pruned list. The touching pairs come
+// in the same order either way (ascending entry), so pruning changes no result, not even in the last bit.
 template <class D>
-void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts) {
+void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts,
+                        double prune_skin) {
   const Vec3* __restrict x = particles_.x.data();
   const double* __restrict radius = particles_.radius.data();
   const std::uint8_t* __restrict dead = dead_.data();
@@ -207,28 +235,48 @@ void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const 
   const Periodicity box = config_.box;
   std::fill(s.ghosts.load.begin(), s.ghosts.load.end(), Load{});  // own slots were cleared by the kick
 
+  const bool full = prune_skin >= 0.0;
+  const std::uint32_t first_entry = offsets[lo];
+  const std::size_t candidates = full ? offsets[hi] - first_entry : s.pruned.size();
+  if (full) s.pruned.clear();
   CandidateChunk& ch = s.chunk;
   PairQueue& q = s.pairs;
   int queued = 0;
-  const std::uint32_t k_end = offsets[hi];
-  for (std::uint32_t k0 = offsets[lo]; k0 < k_end; k0 += CandidateChunk::kSize) {
-    const int n = static_cast<int>(std::min<std::uint32_t>(CandidateChunk::kSize, k_end - k0));
+  for (std::size_t c0 = 0; c0 < candidates; c0 += CandidateChunk::kSize) {
+    const int n = static_cast<int>(std::min<std::size_t>(CandidateChunk::kSize, candidates - c0));
+    if (full)
+      for (int e = 0; e < n; ++e) ch.k[e] = first_entry + static_cast<std::uint32_t>(c0 + e);
+    else
+      std::copy_n(s.pruned.data() + c0, n, ch.k);
 #pragma omp simd
     for (int e = 0; e < n; ++e) {
-      const std::uint32_t i = owner[k0 + e], j = nbr[k0 + e];
+      const std::uint32_t k = ch.k[e];
+      const std::uint32_t i = owner[k], j = nbr[k];
       const Vec3 d = box.wrap(x[i] - x[j]);
       const double reach = radius[i] + radius[j];
       const double r2 = norm2(d);
+      const double near = reach + prune_skin;
       ch.dx[e] = d.x;
       ch.dy[e] = d.y;
       ch.dz[e] = d.z;
       ch.r2[e] = r2;
       ch.reach[e] = reach;
       ch.touches[e] = r2 < reach * reach ? 1 : 0;
+      ch.near[e] = r2 < near * near ? 1 : 0;
+    }
+    if (full && prune_skin > 0.0) {
+      const std::size_t kept = s.pruned.size();
+      s.pruned.resize(kept + static_cast<std::size_t>(n));
+      std::size_t m = kept;
+      for (int e = 0; e < n; ++e) {
+        s.pruned[m] = ch.k[e];  // written always, kept only for a near pair
+        m += ch.near[e];
+      }
+      s.pruned.resize(m);
     }
     int hits = 0;
     for (int e = 0; e < n; ++e) {
-      const std::uint32_t k = k0 + static_cast<std::uint32_t>(e);
+      const std::uint32_t k = ch.k[e];
       const std::uint8_t now = ch.touches[e];
       // One branch, on contacts that end (rare), not on the pairs that touch (frequent, unpredictable).
       if (touching[k] > now) hist[k] = {};  // the contact ended: its history goes with it
@@ -239,7 +287,7 @@ void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const 
     counts.pair_contacts += hits;
     for (int h = 0; h < hits; ++h) {
       const int e = ch.hit[h];
-      const std::uint32_t k = k0 + static_cast<std::uint32_t>(e);
+      const std::uint32_t k = ch.k[e];
       q.k[queued] = k;
       q.i[queued] = owner[k];
       q.j[queued] = nbr[k];
@@ -426,7 +474,8 @@ std::size_t Engine::memory_bytes() const {
       p.deck_history.capacity() * sizeof(DeckHistory) + dead_.capacity();
   b += list_.memory_bytes() + carried_.capacity() * sizeof(NeighborList::TouchingPair);
   for (const auto& s : scratch_)
-    b += sizeof(ThreadScratch) + s.ghosts.slot.capacity() * 4 + s.ghosts.load.capacity() * sizeof(Load);
+    b += sizeof(ThreadScratch) + (s.ghosts.slot.capacity() + s.pruned.capacity()) * 4 +
+         s.ghosts.load.capacity() * sizeof(Load);
   return b;
 }
 

@@ -167,12 +167,13 @@ TEST(EnginePhysics, LiftOffOnlyAboveUnitThrowNumber) {
 }
 
 // A small settled pile under tilted gravity; returns all particle state ordered by id.
-std::vector<double> pile_state(int threads, double skin, int steps) {
+std::vector<double> pile_state(int threads, double skin, int steps, int prune_interval = 16) {
   const auto m = material(0.4, 0.01, 1e-4);
   auto c = config(m, 2e-6, incline_gravity(0.2));
   c.box = {0.012, 0.012};
   c.threads = threads;
   c.skin = skin;
+  c.prune_interval = prune_interval;
   Engine e(c, FlatDeck{});
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1e-4, 1e-4);
@@ -208,6 +209,23 @@ TEST(EnginePhysics, DeterministicForAGivenThreadCount) {
     const auto a = pile_state(threads, 0.3e-3, 20000), b = pile_state(threads, 0.3e-3, 20000);
     ASSERT_EQ(a.size(), b.size());
     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << threads;
+  }
+}
+
+// The pruned pair list is an optimisation only: it leaves out pairs that cannot touch before it is remade,
+// and the touching pairs reach the contact kernel in the same order, so the results are bit for bit
+// those of testing every Verlet pair every step (prune_interval 0), for a list remade every other step
+// or every 16, with one thread and two. The pile falls and settles meanwhile, so spheres move fast
+// (prunings often) and slowly (rarely).
+TEST(EnginePhysics, PrunedPairListChangesNoResult) {
+  for (int threads : {1, 2}) {
+    const auto every = pile_state(threads, 0.3e-3, 12000, 0);
+    for (int interval : {2, 16}) {
+      const auto pruned = pile_state(threads, 0.3e-3, 12000, interval);
+      ASSERT_EQ(every.size(), pruned.size());
+      EXPECT_EQ(std::memcmp(every.data(), pruned.data(), every.size() * sizeof(double)), 0)
+          << threads << " threads, interval " << interval;
+    }
   }
 }
 

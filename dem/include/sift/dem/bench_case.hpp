@@ -34,6 +34,7 @@ struct BenchResult {
   double time_step_s = 0;
   double damping_s = 0;               // gamma_n giving the restitution of the case
   std::int64_t neighbor_builds = 0;   // during the timed phase
+  std::int64_t prunings = 0;          // of the pruned pair list, during the timed phase
   double neighbors_per_particle = 0;  // half-list entries per sphere at the end
   std::size_t engine_memory_bytes = 0;
 };

@@ -40,6 +40,12 @@ struct EngineConfig {
   DeckMotion motion;
   Vec3 deck_origin;  // where the deck frame's origin sits in the engine frame (deck at rest)
   int threads = 1;
+  // Pruned pair list: between rebuilds of the Verlet list, the force pass tests only the pairs that were
+  // within a thin inner skin of touching when the pruned list was last made, and remakes it when some
+  // sphere may have crossed half that skin; the skin is sized so that this happens about every
+  // prune_interval steps. 0 tests every Verlet pair every step. A performance setting only: results are
+  // bit for bit the same for any value.
+  int prune_interval = 16;
 };
 
 struct StepCounts {
@@ -105,6 +111,8 @@ class Engine {
   Vec3 deck_displacement() const { return config_.motion.displacement(time_); }
   Vec3 deck_velocity() const { return config_.motion.velocity(time_); }
   std::size_t neighbor_builds() const { return list_.builds(); }
+  /// How often the pruned pair list was made (see EngineConfig::prune_interval).
+  std::int64_t prunings() const { return prunings_; }
   std::size_t neighbor_pairs() const { return list_.pairs(); }
   std::size_t memory_bytes() const;
 
@@ -127,9 +135,14 @@ class Engine {
   std::vector<NeighborList::TouchingPair> carried_;  // scratch: histories carried through a rebuild
   std::vector<std::uint8_t> dead_;
   std::size_t dead_count_ = 0;
-  bool dirty_ = true;          // structure changed: rebuild before the next force evaluation
-  bool forces_valid_ = false;  // loads belong to the current positions
-  bool synced_ = true;         // velocities are at the same time as the positions (no pending half kick)
+  bool dirty_ = true;             // structure changed: rebuild before the next force evaluation
+  bool forces_valid_ = false;     // loads belong to the current positions
+  bool pruned_valid_ = false;     // the threads' pruned lists belong to the current Verlet list
+  double drift_since_prune_ = 0;  // m, bound on any sphere's displacement since they were made
+  double inner_skin_ = 0;         // m, of the pruned lists
+  double max_speed_ = 0;          // m/s, top speed in the last drift
+  std::int64_t prunings_ = 0;
+  bool synced_ = true;  // velocities are at the same time as the positions (no pending half kick)
   int threads_ = 1;
   double time_ = 0;
   std::int64_t steps_ = 0;
@@ -152,7 +165,8 @@ class Engine {
     static constexpr int kSize = 512;
     alignas(64) double dx[kSize], dy[kSize], dz[kSize];  // x_i - x_j (minimum image)
     alignas(64) double r2[kSize], reach[kSize];
-    alignas(64) std::uint8_t touches[kSize];
+    alignas(64) std::uint32_t k[kSize];  // list entries
+    alignas(64) std::uint8_t touches[kSize], near[kSize];
     alignas(64) std::int32_t hit[kSize];  // the touching ones, in order
   };
   struct DeckQueue {  // deck contacts: sphere and history slot (null: no slot left) per lane
@@ -161,6 +175,7 @@ class Engine {
   };
   struct ThreadScratch {
     Ghosts ghosts;
+    std::vector<std::uint32_t> pruned;  // list entries of the thread's rows that may touch soon
     CandidateChunk chunk;
     PairQueue pairs;
     ContactBatch pair_batch;
@@ -169,7 +184,8 @@ class Engine {
   };
   std::vector<ThreadScratch> scratch_;
   template <class D>
-  void force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts);
+  void force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts,
+                  double prune_skin);
   void flush_pairs(ThreadScratch& s, std::size_t hi);
   void flush_decks(ThreadScratch& s);
   std::vector<std::uint32_t> order_, new_of_old_;
