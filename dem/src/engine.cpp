@@ -113,9 +113,9 @@ void Engine::step() {
     forces_valid_ = true;
   }
   // Velocity Verlet as a leapfrog: the second half-kick of the last step and the first of this one are
-  // one kick of dt, fused with the drift into a single pass over the particles (the step loop is memory
-  // bound, and every pass over the arrays costs). Between steps velocities lag half a step behind the
-  // positions until synchronize() applies the pending half kick.
+  // one kick of dt, fused with the drift into a single pass over the particles (every pass over the
+  // arrays costs). Between steps velocities lag half a step behind the positions until synchronize()
+  // applies the pending half kick.
   const double dt = config_.time_step;
   const double first = synced_ ? 0.5 * dt : dt;
   int stale = 0;
@@ -134,7 +134,7 @@ void Engine::step() {
     const double* __restrict inv_inertia = particles_.inv_inertia.data();
     const std::uint8_t* __restrict dead = dead_.data();
     // Without branches: a dead sphere has no velocity, spin or load, and is kicked by 0.
-#pragma omp simd reduction(| : stale)
+#pragma omp simd reduction(| : stale) reduction(max : max_v2)
     for (std::size_t i = lo; i < hi; ++i) {
       const bool live = dead[i] == 0;
       const double h = live ? first : 0.0;
@@ -155,9 +155,10 @@ void Engine::step() {
   synced_ = false;
   time_ += dt;
   ++steps_;
-  // No sphere has moved more than this since the pruned list was made (the fastest one's path bounds all).
+  // No sphere has moved more than this since the pruned list was made: the fastest one's path bounds
+  // all, plus what rounding of the positions can add (an ulp of a coordinate of up to ~20 m per step).
   max_speed_ = std::sqrt(max_v2);
-  drift_since_prune_ += max_speed_ * dt;
+  drift_since_prune_ += max_speed_ * dt + 4e-15;
   if (stale || dirty_) rebuild();
   compute_forces();
 }
