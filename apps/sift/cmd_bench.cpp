@@ -42,6 +42,8 @@ void run(BenchFlags& f) {
     throw core::InputError("--steps", std::to_string(f.o.steps), "[1, 1e9]");
   if (f.o.threads < 1 || f.o.threads > 1024)
     throw core::InputError("--threads", std::to_string(f.o.threads), "[1, 1024]");
+  if (f.o.prune_interval < 0 || f.o.prune_interval > 1'000'000)
+    throw core::InputError("--prune-interval", std::to_string(f.o.prune_interval), "[0, 1000000]");
   f.o.apertures = f.deck == "apertures";
   const auto r = dem::run_bench(f.o, isatty(2));
   nlohmann::json j;
@@ -93,6 +95,9 @@ void add_bench_command(CLI::App& app) {
   c->add_option("--settle-s", f->o.settle_time, "settling time before vibration (s)");
   c->add_option("--warm-s", f->o.warm_time, "vibration warm-up before timing (s)");
   c->add_option("--state-file", f->o.state_file, "reuse (or store) the settled, warmed bed in this file");
+  c->add_option("--prune-interval", f->o.prune_interval,
+                "steps a pruned pair list should serve (0: test every Verlet pair every step, as LAMMPS "
+                "does); changes no result");
   c->add_flag("--json", f->json, "print one JSON document");
   c->callback([f] { run(*f); });
 }

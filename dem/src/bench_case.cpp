@@ -118,6 +118,7 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
     }
   }
   e.set_time_step(o.time_step);
+  e.set_prune_interval(o.prune_interval);
   e.run(static_cast<std::int64_t>(o.untimed_steps));
   const auto t1 = clock::now();
 

@@ -198,3 +198,26 @@ TEST_F(Simulate, BadInputExitsWithTwo) {
 }
 
 }  // namespace
+
+// `sift bench` on a small bed: the JSON keys DESIGN.md promises, sane values, and the pruned pair list
+// as a pure performance switch: with it off the contact statistics are exactly those with it on.
+TEST_F(Simulate, BenchReportsTheKeysAndPruningChangesNoResult) {
+  const std::string args = "bench --particles 360 --steps 600 --settle-s 0.01 --warm-s 0.01 --json";
+  std::string on, off;
+  ASSERT_EQ(sift(args, &on), 0);
+  ASSERT_EQ(sift(args + " --prune-interval 0", &off), 0);
+  const auto a = nlohmann::json::parse(on), b = nlohmann::json::parse(off);
+  for (const char* key :
+       {"particle_steps_per_s", "contacts_per_particle", "peak_memory_bytes", "threads", "time_step_s"})
+    EXPECT_TRUE(a.contains(key)) << key;
+  EXPECT_EQ(a["particles"], 360);
+  EXPECT_EQ(a["threads"], 1);
+  EXPECT_DOUBLE_EQ(a["time_step_s"].get<double>(), 1e-6);
+  EXPECT_GT(a["particle_steps_per_s"].get<double>(), 0.0);
+  EXPECT_GT(a["contacts_per_particle"].get<double>(), 0.1);  // a bed, not a gas
+  EXPECT_GT(a["prunings"].get<int>(), 0);
+  EXPECT_EQ(b["prunings"].get<int>(), 600);  // off: every step tests the whole Verlet list
+  for (const char* key : {"contacts_per_particle", "contacts_per_particle_min", "contacts_per_particle_max"})
+    EXPECT_EQ(a[key].get<double>(), b[key].get<double>()) << key;
+  EXPECT_EQ(sift(args + " --prune-interval -1"), 2);
+}

@@ -21,6 +21,7 @@ struct BenchOptions {
   double settle_step = 5e-6;    // s
   double untimed_steps = 2000;  // at time_step before timing, as the peer does
   std::string state_file;       // if set: reuse the settled, warmed bed stored there (or store it)
+  int prune_interval = 16;      // EngineConfig::prune_interval in the timed phase (0: no pruned list)
 };
 
 struct BenchResult {

@@ -101,6 +101,8 @@ class Engine {
     synchronize();
     config_.gravity = g;
   }
+  /// A performance setting (see EngineConfig::prune_interval): changes no result.
+  void set_prune_interval(int steps) { config_.prune_interval = steps; }
   void set_motion(const DeckMotion& m) {
     synchronize();
     config_.motion = m;

@@ -15,6 +15,9 @@ namespace sift::dem {
 
 class StateWriter {
  public:
+  // Reserving up front also spares GCC 12 a false -Wstringop-overflow on inserting into an empty vector.
+  StateWriter() { bytes_.reserve(4096); }
+
   template <class T>
   void put(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
