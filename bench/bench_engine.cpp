@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "sift/dem/contact_batch.hpp"
 #include "sift/dem/contact_law.hpp"
 #include "sift/dem/engine.hpp"
 
@@ -30,6 +31,31 @@ void BM_ResolveContact(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ResolveContact);
+
+// The same kernel over a full batch in SIMD lanes, as the force pass runs it: items are contacts.
+void BM_ResolveContactBatch(benchmark::State& state) {
+  const ContactLaw l = law();
+  ContactBatch b;
+  b.size = ContactBatch::kCapacity;
+  for (int c = 0; c < b.size; ++c) {
+    b.nx[c] = 0.0;
+    b.ny[c] = 0.6;
+    b.nz[c] = 0.8;
+    b.overlap[c] = 2e-5 * (1.0 + 0.01 * c);
+    b.sqrt_rbar[c] = 0.02;
+    b.vx[c] = 0.01;
+    b.vy[c] = -0.02;
+    b.vz[c] = -0.1;
+    b.set_history(c, {1e-6 * (c % 3), 0, 0});
+  }
+  for (auto _ : state) {
+    b.resolve(l, 1e-6);
+    benchmark::DoNotOptimize(b.fx[0]);
+    b.vx[0] += 1e-9;
+  }
+  state.SetItemsProcessed(state.iterations() * b.size);
+}
+BENCHMARK(BM_ResolveContactBatch);
 
 Engine bed(int n, int threads) {
   EngineConfig c;

@@ -10,8 +10,9 @@ add_library(sift_dem
 )
 target_include_directories(sift_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_dem PUBLIC sift_core)
-# The contact kernel's square roots vectorise only when they need not set errno (nothing reads it).
-target_compile_options(sift_dem PRIVATE -fno-math-errno)
+# The contact kernel's square roots vectorise only when they need not set errno (nothing reads it);
+# public, because the kernel is inline and vectorises wherever it is compiled (bench/, tests/).
+target_compile_options(sift_dem PUBLIC -fno-math-errno)
 if(SIFT_OPENMP)
   target_link_libraries(sift_dem PUBLIC OpenMP::OpenMP_CXX)
 endif()

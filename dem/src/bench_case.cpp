@@ -33,7 +33,7 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
 
   const double a = 0.065 / 12.0;  // lattice spacing > largest diameter
   const int nx = 12, nz = 15;
-  const std::int64_t per_layer_row = nx * nz;
+  const std::int64_t per_layer_row = std::int64_t{nx} * nz;
   const int ny = static_cast<int>((o.particles + per_layer_row - 1) / per_layer_row);
   EngineConfig cfg;
   cfg.pair_law = ContactLaw::between(m, m.surface);

@@ -27,7 +27,7 @@ int thread_count() {
 }
 }  // namespace
 
-Engine::Engine(const EngineConfig& config, Deck deck) : config_(config), deck_(std::move(deck)) {
+Engine::Engine(const EngineConfig& config, Deck deck) : config_(config), deck_(deck) {
 #ifdef _OPENMP
   threads_ = std::max(1, config.threads);
   omp_set_dynamic(0);  // the slot ranges assume exactly threads_ threads

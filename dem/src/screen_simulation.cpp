@@ -63,7 +63,7 @@ void ScreenSimulation::feed_batch() {
   std::vector<Placed> near;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (engine_.alive(i) && p.x[i].z + p.radius[i] > z0 - 0.5 * dmax &&
-        p.x[i].y < f.zone_start + f.zone_length + dmax)
+        p.x[i].y < f.zone_start + f.zone_length + dmax + shift.y)
       near.push_back({p.x[i], p.radius[i]});
   std::discrete_distribution<int> pick(number_weight_.begin(), number_weight_.end());
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -71,8 +71,10 @@ void ScreenSimulation::feed_batch() {
   while (counters_.feed_debt_kg > 0) {
     const int cls = pick(rng_);
     const double r = 0.5 * f.classes[cls].diameter;
-    const double y_lo = std::max(f.zone_start + r, r),
-                 y_hi = std::max(y_lo, f.zone_start + f.zone_length - r);
+    // The zone is on the deck, which is displaced by `shift` now: placed in the engine frame without it,
+    // a sphere near the back wall would start inside the wall and be shot off at metres per second.
+    const double y_lo = std::max(f.zone_start + r, r) + shift.y,
+                 y_hi = std::max(y_lo, f.zone_start + f.zone_length - r + shift.y);
     Vec3 x;
     bool placed = false;
     for (int attempt = 0; !placed; ++attempt) {

@@ -83,7 +83,9 @@ TEST(PassageProbe, StaticVerticalNoContactPassageIsGeometric) {
       inside += in;
       EXPECT_EQ(clean, in) << "d = " << d_mm << " mm, release at (" << t.x << ", " << t.y << ")";
       // A clean pass is one attempt: the tracker opens it at the top plane and it ends as the pass.
-      if (clean) EXPECT_EQ(t.attempts, 1);
+      if (clean) {
+        EXPECT_EQ(t.attempts, 1);
+      }
     }
     EXPECT_EQ(r.passed_no_contact, inside);
     EXPECT_NEAR(r.geometric_probability, (3.5 - d_mm) * (3.5 - d_mm) / (6.5 * 6.5), 1e-12);
