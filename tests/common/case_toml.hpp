@@ -6,11 +6,8 @@
 
 namespace sift::test {
 
-inline const std::string kReferencePhysicsToml = R"([vibration]
-amplitude_mm = 1.0
-frequency_hz = 20
-angle_deg = 90
-[material]
+/// [material] and [deck_contact] of the reference material.
+inline const std::string kReferenceMaterialToml = R"([material]
 density_kg_m3 = 2500
 young_pa = 1e7
 poisson = 0.29
@@ -22,5 +19,12 @@ sliding_friction = 0.3
 rolling_friction = 0.002
 damping_s = 1e-5
 )";
+
+/// A stroke normal to the deck (1 mm at 20 Hz) and the reference material.
+inline const std::string kReferencePhysicsToml = R"([vibration]
+amplitude_mm = 1.0
+frequency_hz = 20
+angle_deg = 90
+)" + kReferenceMaterialToml;
 
 }  // namespace sift::test

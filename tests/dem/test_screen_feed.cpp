@@ -11,12 +11,13 @@
 #include "sift/core/case.hpp"
 #include "sift/core/run_file.hpp"
 #include "sift/dem/screen_simulation.hpp"
+#include "../common/case_toml.hpp"
 
 namespace {
 
 // A stroke at 45 deg moves the deck (and its back wall) by up to 0.71 mm along the deck; a dense feed of
 // 1 mm spheres over the first 20 mm, next to the wall.
-const char* kCase = R"([deck]
+const std::string kCase = R"([deck]
 name = "feed"
 aperture_x_mm = 3.5
 aperture_y_mm = 3.5
@@ -30,18 +31,7 @@ incline_deg = 15
 amplitude_mm = 1.0
 frequency_hz = 20
 angle_deg = 45
-[material]
-density_kg_m3 = 2500
-young_pa = 1e7
-poisson = 0.29
-sliding_friction = 0.3
-rolling_friction = 0.002
-damping_s = 5.85e-5
-[deck_contact]
-sliding_friction = 0.3
-rolling_friction = 0.002
-damping_s = 5.85e-5
-[feed]
+)" + sift::test::kReferenceMaterialToml + R"([feed]
 rate_kg_s = 0.02
 diameters_mm = [1.0]
 mass_fractions = [1.0]
