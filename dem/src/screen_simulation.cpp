@@ -7,6 +7,10 @@
 #include "sift/core/units.hpp"
 #include "sift/dem/state_io.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace sift::dem {
 namespace {
 
@@ -101,35 +105,63 @@ void ScreenSimulation::feed_batch() {
   }
 }
 
+// After each step: spheres below the plate have passed, spheres beyond the discharge end are oversize,
+// all others are observed by the attempt tracker. The per-sphere work runs on the engine's threads over
+// contiguous slot ranges (the tracker's states are per id, so they do not meet); the attempts that end
+// and the spheres that leave are then taken in thread order, which is slot order for any thread count.
 void ScreenSimulation::record_outflow() {
   const auto& p = engine_.particles();
   const Vec3 shift = engine_.deck_displacement();
   const Vec3 vdeck = engine_.deck_velocity();
   const double t = engine_.time(), thickness = case_.design.thickness, length = case_.design.length;
+  tracker_.reserve(counters_.next_id);  // no state is added from the threads
+  const int threads = engine_.config().threads;
+  thread_buf_.resize(static_cast<std::size_t>(threads));
+  const std::size_t n = p.size();
+#pragma omp parallel num_threads(threads)
+  {
+#ifdef _OPENMP
+    const int tid = omp_get_thread_num();
+#else
+    const int tid = 0;
+#endif
+    ThreadBuffers& buf = thread_buf_[static_cast<std::size_t>(tid)];
+    buf.attempts.clear();
+    buf.leaving.clear();
+    const std::size_t lo = n * tid / threads, hi = n * (tid + 1) / threads;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (!engine_.alive(i)) continue;
+      const Vec3 x = p.x[i] - shift;
+      const double r = p.radius[i];
+      if (x.z < -thickness - r) {  // centre below the bottom face by more than its radius: undersize
+        buf.leaving.push_back({i, core::OutflowKind::kUndersize, x.y});
+      } else if (x.y > length) {  // over the discharge end: oversize
+        buf.leaving.push_back({i, core::OutflowKind::kOversize, x.y});
+      } else {
+        const bool near_deck = x.z - r <= 0.2 * r;  // within the attempt gap (0.1 d) of the top plane
+        const std::int64_t hole = near_deck ? deck_.hole_at(x.x, x.y) : -1;
+        tracker_.observe(t, p.id[i], p.size_class[i], x, p.v[i] - vdeck, r, hole, buf.attempts);
+      }
+    }
+  }
   leaving_.clear();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!engine_.alive(i)) continue;
-    const Vec3 x = p.x[i] - shift;
-    const double r = p.radius[i];
-    const std::uint64_t id = p.id[i];
-    const std::int32_t cls = p.size_class[i];
-    if (x.z < -thickness - r) {  // centre below the bottom face by more than its radius: undersize
-      const std::int32_t n = tracker_.passed(t, id, attempts_buf_);
-      attempts_buf_.back().size_class = cls;
-      outflow_buf_.push_back(
-          {t, id, cls, x.y, class_mass_[cls], fed_time_[id], n, core::OutflowKind::kUndersize});
-      ++under_[cls];
-      leaving_.push_back(i);
-    } else if (x.y > length) {  // over the discharge end: oversize
-      const std::int32_t n = tracker_.left(id, attempts_buf_);
-      outflow_buf_.push_back(
-          {t, id, cls, x.y, class_mass_[cls], fed_time_[id], n, core::OutflowKind::kOversize});
-      ++over_[cls];
-      leaving_.push_back(i);
-    } else {
-      const bool near_deck = x.z - r <= 0.2 * r;  // within the attempt gap (0.1 d) of the top plane
-      const std::int64_t hole = near_deck ? deck_.hole_at(x.x, x.y) : -1;
-      tracker_.observe(t, id, cls, x, p.v[i] - vdeck, r, hole, attempts_buf_);
+  for (const ThreadBuffers& buf : thread_buf_) {
+    attempts_buf_.insert(attempts_buf_.end(), buf.attempts.begin(), buf.attempts.end());
+    for (const Leaving& l : buf.leaving) {
+      const std::uint64_t id = p.id[l.slot];
+      const std::int32_t cls = p.size_class[l.slot];
+      const bool under = l.kind == core::OutflowKind::kUndersize;
+      std::int32_t attempts = 0;
+      if (under) {
+        attempts = tracker_.passed(t, id, attempts_buf_);
+        attempts_buf_.back().size_class = cls;
+        ++under_[cls];
+      } else {
+        attempts = tracker_.left(id, attempts_buf_);
+        ++over_[cls];
+      }
+      outflow_buf_.push_back({t, id, cls, l.y, class_mass_[cls], fed_time_[id], attempts, l.kind});
+      leaving_.push_back(l.slot);
     }
   }
   for (std::size_t i : leaving_) engine_.remove(i);

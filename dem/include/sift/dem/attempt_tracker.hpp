@@ -38,6 +38,12 @@ class AttemptTracker {
   /// Attempts still open (end of run): appended with outcome kOpen.
   void flush_open(std::vector<AttemptEvent>& done) const;
 
+  /// Makes room for the states of ids below `ids`: observe() then adds none, and calls for distinct ids
+  /// may run concurrently.
+  void reserve(std::uint64_t ids) {
+    if (ids > state_.size()) state_.resize(ids);
+  }
+
   std::int32_t attempts(std::uint64_t id) const { return id < state_.size() ? state_[id].attempts : 0; }
   bool in_attempt(std::uint64_t id) const { return id < state_.size() && state_[id].open; }
 

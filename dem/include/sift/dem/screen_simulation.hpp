@@ -69,6 +69,16 @@ class ScreenSimulation {
   std::vector<core::OutflowEvent> outflow_buf_;
   std::vector<core::FeedEvent> feed_buf_;
   std::vector<std::size_t> leaving_;
+  struct Leaving {
+    std::size_t slot;
+    core::OutflowKind kind;
+    double y;  // deck frame, m
+  };
+  struct ThreadBuffers {  // what one thread of record_outflow() found
+    std::vector<core::AttemptEvent> attempts;
+    std::vector<Leaving> leaving;
+  };
+  std::vector<ThreadBuffers> thread_buf_;
   std::int64_t resumed_step_ = -1;
   std::int64_t particle_steps_ = 0;  // the step a resumed run restarted from (its checkpoint exists)
 };
