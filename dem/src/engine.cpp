@@ -72,7 +72,7 @@ void Engine::rebuild() {
   dead_.assign(live, 0);
   dead_count_ = 0;
   list_.touching_pairs(carried_);  // the histories to carry, before the list is rebuilt
-  list_.build(particles_, config_.box, config_.skin);
+  list_.build(particles_, config_.box, config_.skin, threads_);
   list_.restore_pairs(carried_, new_of_old_);
 
   // Ghost slots per thread: the j beyond the thread's range that its pairs reach.

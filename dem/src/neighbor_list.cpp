@@ -88,7 +88,7 @@ void NeighborList::spatial_order(const Particles& p, std::span<const std::uint8_
   for (std::size_t i = 0; i < n; ++i) order[cell_start_[cell_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
-void NeighborList::build(const Particles& p, const Periodicity& box, double skin) {
+void NeighborList::build(const Particles& p, const Periodicity& box, double skin, int threads) {
   ++builds_;
   skin_ = skin;
   const std::size_t n = p.size();
@@ -127,28 +127,50 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
     return count;
   };
 
+  // Rows are independent: each thread builds those of a contiguous range of spheres into its own part,
+  // and the parts are joined in order, so the list is the same for any thread count.
   offsets_.assign(n + 1, 0);
-  neighbor_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const int c = cell_[i];
-    const int cx = c % g.n[0], cz = (c / g.n[0]) % g.n[2], cy = c / (g.n[0] * g.n[2]);
-    int nx[3], ny[3], nz[3];
-    const int kx = axis_neighbors(0, cx, nx), ky = axis_neighbors(1, cy, ny), kz = axis_neighbors(2, cz, nz);
-    const std::size_t first = neighbor_.size();
-    const double ri = p.radius[i];
-    for (int a = 0; a < kz; ++a)
-      for (int b = 0; b < ky; ++b)
-        for (int e = 0; e < kx; ++e) {
-          const int cell = (ny[b] * g.n[2] + nz[a]) * g.n[0] + nx[e];
-          for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
-            const std::uint32_t j = members[s];
-            if (j <= i) continue;
-            const double cut = ri + p.radius[j] + skin;
-            if (norm2(box.wrap(p.x[i] - p.x[j])) < cut * cut) neighbor_.push_back(j);
+  const int parts = std::max(1, threads);
+  parts_.resize(static_cast<std::size_t>(parts));
+#pragma omp parallel for num_threads(parts) schedule(static, 1)
+  for (int t = 0; t < parts; ++t) {
+    std::vector<std::uint32_t>& out = parts_[static_cast<std::size_t>(t)];
+    out.clear();
+    const std::size_t lo = n * t / parts, hi = n * (t + 1) / parts;
+    for (std::size_t i = lo; i < hi; ++i) {
+      const int c = cell_[i];
+      const int cx = c % g.n[0], cz = (c / g.n[0]) % g.n[2], cy = c / (g.n[0] * g.n[2]);
+      int nx[3], ny[3], nz[3];
+      const int kx = axis_neighbors(0, cx, nx), ky = axis_neighbors(1, cy, ny),
+                kz = axis_neighbors(2, cz, nz);
+      const std::size_t first = out.size();
+      const double ri = p.radius[i];
+      for (int a = 0; a < kz; ++a)
+        for (int b = 0; b < ky; ++b)
+          for (int e = 0; e < kx; ++e) {
+            const int cell = (ny[b] * g.n[2] + nz[a]) * g.n[0] + nx[e];
+            for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
+              const std::uint32_t j = members[s];
+              if (j <= i) continue;
+              const double cut = ri + p.radius[j] + skin;
+              if (norm2(box.wrap(p.x[i] - p.x[j])) < cut * cut) out.push_back(j);
+            }
           }
-        }
-    std::sort(neighbor_.begin() + first, neighbor_.end());  // ascending j: history lookup by bisection
-    offsets_[i + 1] = static_cast<std::uint32_t>(neighbor_.size());
+      std::sort(out.begin() + first, out.end());                 // ascending j: history lookup by bisection
+      offsets_[i + 1] = static_cast<std::uint32_t>(out.size());  // within the part; shifted below
+    }
+  }
+  std::size_t total = 0;
+  for (int t = 0; t < parts; ++t) {
+    const std::size_t lo = n * t / parts, hi = n * (t + 1) / parts;
+    for (std::size_t i = lo; i < hi; ++i) offsets_[i + 1] += static_cast<std::uint32_t>(total);
+    total += parts_[static_cast<std::size_t>(t)].size();
+  }
+  neighbor_.resize(total);
+  for (int t = 0; t < parts; ++t) {
+    const std::size_t lo = n * t / parts;
+    const auto& part = parts_[static_cast<std::size_t>(t)];
+    std::copy(part.begin(), part.end(), neighbor_.begin() + offsets_[lo]);
   }
   owner_.resize(neighbor_.size());
   for (std::size_t i = 0; i < n; ++i)
@@ -203,7 +225,11 @@ std::size_t NeighborList::memory_bytes() const {
          history_.capacity() * sizeof(TangentialHistory) + touching_.capacity() +
          x_build_.capacity() * sizeof(Vec3) +
          (cell_start_.capacity() + cell_count_.capacity()) * sizeof(std::uint32_t) +
-         cell_.capacity() * sizeof(int);
+         cell_.capacity() * sizeof(int) + [&] {
+           std::size_t b = 0;
+           for (const auto& part : parts_) b += part.capacity() * sizeof(std::uint32_t);
+           return b;
+         }();
 }
 
 }  // namespace sift::dem

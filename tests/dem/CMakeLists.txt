@@ -4,3 +4,4 @@ sift_add_test(test_engine_physics test_engine_physics.cpp LIBS sift_dem LABELS u
 sift_add_test(test_deck_contact test_deck_contact.cpp LIBS sift_dem LABELS unit)
 sift_add_test(test_passage_probe test_passage_probe.cpp LIBS sift_dem LABELS unit)
 sift_add_test(test_screen_feed test_screen_feed.cpp LIBS sift_dem LABELS unit)
+sift_add_test(test_neighbor_list test_neighbor_list.cpp LIBS sift_dem LABELS unit)

@@ -47,8 +47,9 @@ class NeighborList {
   void spatial_order(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box,
                      double skin, std::vector<std::uint32_t>& order);
 
-  /// Builds the list for the particles as they are now (all live).
-  void build(const Particles& p, const Periodicity& box, double skin);
+  /// Builds the list for the particles as they are now (all live), on `threads` OpenMP threads (the
+  /// list is the same for any number).
+  void build(const Particles& p, const Periodicity& box, double skin, int threads = 1);
 
   /// A touching pair and its tangential history, to carry through a rebuild.
   struct TouchingPair {
@@ -101,6 +102,7 @@ class NeighborList {
   // scratch reused across builds
   std::vector<std::uint32_t> cell_start_, cell_count_;
   std::vector<int> cell_;
+  std::vector<std::vector<std::uint32_t>> parts_;  // per thread: its rows' entries
 };
 
 }  // namespace sift::dem
