@@ -93,16 +93,22 @@ void Engine::rebuild() {
   pruned_valid_ = false;  // entries are numbered anew
 }
 
+namespace {
+// One sphere's kick by h with its contact load and gravity: velocity, spin, and the capped rolling moment.
+// The step's fused pass and synchronize() both use it.
+inline void kick_sphere(Vec3& v, Vec3& w, const Load& l, double inv_mass, double inv_inertia, const Vec3& g,
+                        double h) {
+  v += h * (l.force * inv_mass + g);
+  w += (h * inv_inertia) * l.torque;
+  apply_rolling_moment(w, l.rolling, inv_inertia, h);
+}
+}  // namespace
+
 void Engine::kick(std::size_t lo, std::size_t hi, double h) {
   auto& p = particles_;
-  const Vec3 g = config_.gravity;
-  for (std::size_t i = lo; i < hi; ++i) {
-    if (dead_[i]) continue;
-    const Load& l = p.load[i];
-    p.v[i] += h * (l.force * p.inv_mass[i] + g);
-    p.w[i] += (h * p.inv_inertia[i]) * l.torque;
-    apply_rolling_moment(p.w[i], l.rolling, p.inv_inertia[i], h);
-  }
+  for (std::size_t i = lo; i < hi; ++i)
+    if (!dead_[i])
+      kick_sphere(p.v[i], p.w[i], p.load[i], p.inv_mass[i], p.inv_inertia[i], config_.gravity, h);
 }
 
 void Engine::step() {
@@ -139,9 +145,8 @@ void Engine::step() {
       const bool live = dead[i] == 0;
       const double h = live ? first : 0.0;
       Load& l = load[i];
-      const Vec3 vi = v[i] + h * (l.force * inv_mass[i] + g);
-      Vec3 wi = w[i] + (h * inv_inertia[i]) * l.torque;
-      apply_rolling_moment(wi, l.rolling, inv_inertia[i], h);
+      Vec3 vi = v[i], wi = w[i];
+      kick_sphere(vi, wi, l, inv_mass[i], inv_inertia[i], g, h);
       v[i] = vi;
       w[i] = wi;
       l.clear();  // consumed: the force pass adds into cleared loads
@@ -298,14 +303,12 @@ void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const 
       q.r2[queued] = ch.r2[e];
       q.reach[queued] = ch.reach[e];
       if (++queued == PairQueue::kCapacity) {
-        s.pair_batch.size = queued;
-        flush_pairs(s, hi);
+        flush_pairs(s, queued, hi);
         queued = 0;
       }
     }
   }
-  s.pair_batch.size = queued;
-  flush_pairs(s, hi);
+  flush_pairs(s, queued, hi);
 
   // Deck: resolved in the deck's own (moving) frame; every touching feature keeps its own history.
   const Vec3 deck_shift = deck_displacement() + config_.deck_origin;
@@ -348,11 +351,11 @@ void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const 
 }
 
 // Resolves the queued pairs and adds their loads: sphere i's own slot, and j's own slot or ghost.
-void Engine::flush_pairs(ThreadScratch& s, std::size_t hi) {
+void Engine::flush_pairs(ThreadScratch& s, int count, std::size_t hi) {
   PairQueue& q = s.pairs;
   ContactBatch& b = s.pair_batch;
-  const int count = b.size;
   if (count == 0) return;
+  b.size = count;
   const Vec3* __restrict v = particles_.v.data();
   const Vec3* __restrict w = particles_.w.data();
   const double* __restrict radius = particles_.radius.data();

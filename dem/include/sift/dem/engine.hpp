@@ -188,7 +188,7 @@ class Engine {
   template <class D>
   void force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts,
                   double prune_skin);
-  void flush_pairs(ThreadScratch& s, std::size_t hi);
+  void flush_pairs(ThreadScratch& s, int count, std::size_t hi);  // the first `count` queued pairs
   void flush_decks(ThreadScratch& s);
   std::vector<std::uint32_t> order_, new_of_old_;
 };
