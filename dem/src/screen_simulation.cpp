@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "sift/core/random.hpp"
 #include "sift/core/units.hpp"
 #include "sift/dem/state_io.hpp"
 
@@ -69,11 +70,11 @@ void ScreenSimulation::feed_batch() {
     if (engine_.alive(i) && p.x[i].z + p.radius[i] > z0 - 0.5 * dmax &&
         p.x[i].y < f.zone_start + f.zone_length + dmax + shift.y)
       near.push_back({p.x[i], p.radius[i]});
-  std::discrete_distribution<int> pick(number_weight_.begin(), number_weight_.end());
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  // Portable draws (core/random.hpp): the same seed gives the same feed on every standard library.
+  auto u = [this] { return core::uniform01(rng_); };
   double band = dmax;
   while (counters_.feed_debt_kg > 0) {
-    const int cls = pick(rng_);
+    const int cls = static_cast<int>(core::pick_weighted(number_weight_, rng_));
     const double r = 0.5 * f.classes[cls].diameter;
     // The zone is on the deck, which is displaced by `shift` now: placed in the engine frame without it,
     // a sphere near the back wall would start inside the wall and be shot off at metres per second.
@@ -83,7 +84,7 @@ void ScreenSimulation::feed_batch() {
     bool placed = false;
     for (int attempt = 0; !placed; ++attempt) {
       if (attempt > 0 && attempt % 50 == 0) band += dmax;  // crowded: release from a taller band
-      x = {u(rng_) * width, y_lo + u(rng_) * (y_hi - y_lo), z0 + u(rng_) * band};
+      x = {u() * width, y_lo + u() * (y_hi - y_lo), z0 + u() * band};
       placed = true;
       for (const auto& q : near) {
         Vec3 d = x - q.x;
