@@ -5,6 +5,7 @@ add_library(sift_core
   src/measured_csv.cpp
   src/run_file.cpp
   src/screen_design.cpp
+  src/study.cpp
 )
 target_include_directories(sift_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_core PRIVATE tomlplusplus::tomlplusplus)

@@ -3,9 +3,11 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "commands.hpp"
+#include "json_out.hpp"
 #include "sift/core/run_file.hpp"
 #include "sift/core/units.hpp"
 
@@ -15,51 +17,8 @@ namespace {
 struct AttemptsOptions {
   std::string run_file;
   bool json = false;
+  std::optional<double> steady_from;
 };
-
-// Undefined statistics are NaN inside; JSON has no NaN, so they print as null.
-nlohmann::json number(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-}
-
-nlohmann::json to_json(const core::RunData& r) {
-  nlohmann::json classes = nlohmann::json::array();
-  for (std::size_t k = 0; k < r.passing.classes.size(); ++k) {
-    const auto& p = r.passing.classes[k];
-    const auto& a = r.attempts.at(k);
-    nlohmann::json along = nlohmann::json::array();
-    for (double f : p.along_deck_fraction) along.push_back(number(f));
-    classes.push_back({
-        {"diameter_mm", core::units::to_mm(p.diameter)},
-        {"fed_count", static_cast<std::int64_t>(p.fed_count)},
-        {"fed_mass_kg", p.fed_mass_kg},
-        {"passed_count", static_cast<std::int64_t>(p.passed_count)},
-        {"passed_mass_kg", p.passed_mass_kg},
-        {"leaving_count", static_cast<std::int64_t>(p.leaving_count)},
-        {"leaving_mass_kg", p.leaving_mass_kg},
-        {"percent_passing", 100.0 * p.fraction_passing},
-        {"attempts", a.attempts},
-        {"passes", a.passes},
-        {"p_single_attempt", number(a.p_single_attempt)},
-        {"p_ci_low", number(a.p_ci_low)},
-        {"p_ci_high", number(a.p_ci_high)},
-        {"mean_attempts_to_pass", number(a.mean_attempts_to_pass)},
-        {"attempts_to_pass_histogram", a.attempts_to_pass_histogram},
-        {"geometric_law_p_value", number(a.geometric_law_p_value)},
-        {"attempts_per_m", number(a.attempts_per_m)},
-        {"mean_residence_time_s", number(a.mean_residence_time_s)},
-        {"along_deck_fraction", along},
-    });
-  }
-  return {{"run_file", nullptr},  // filled by the caller
-          {"design", r.passing.design.name},
-          {"seed", r.seed},
-          {"steady_from_s", r.config.run.steady_from_s},
-          {"end_time_s", r.end_time_s},
-          {"segments", r.config.run.segments},
-          {"mass_balance_error_kg", number(r.mass_balance_error_kg)},
-          {"classes", classes}};
-}
 
 // Prints "-" for an undefined statistic rather than "nan", which reads like a bug.
 std::string fmt(double x, const char* spec = "%.4g") {
@@ -100,9 +59,9 @@ void print_table(const std::string& path, const core::RunData& r) {
 }
 
 void run_attempts(const AttemptsOptions& o) {
-  const core::RunData r = core::read_run(o.run_file);
+  const core::RunData r = core::read_run(o.run_file, o.steady_from);
   if (o.json) {
-    nlohmann::json j = to_json(r);
+    nlohmann::json j = run_json(r);
     j["run_file"] = o.run_file;
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -117,6 +76,8 @@ void add_attempts_command(CLI::App& app) {
   auto* c = app.add_subcommand("attempts", "Attempt statistics and passings per size class of a DEM run");
   c->add_option("run_file", o->run_file, "run file written by sift simulate (RUN.h5)")->required();
   c->add_flag("--json", o->json, "print one JSON document");
+  c->add_option("--steady-from", o->steady_from,
+                "start of the steady window, s (default: the run's run.steady_from_s)");
   c->callback([o] { run_attempts(*o); });
 }
 

@@ -1,9 +1,12 @@
 // sift predict (FIT.json | --model NAME [--param NAME=VALUE ...]) DESIGN.toml [--vary KEY=FROM:TO:N]:
 // passings per size class, along the deck, and the partition summary of a design, from a fitted (or
-// hand-parameterised) process model; --vary sweeps one design key.
+// hand-parameterised) process model; --vary sweeps one design key. --csv FILE also writes the
+// prediction as measured-data CSV (core::format_measured_csv) with --csv-fed particles per class, so that
+// `sift fit` reads back everything the model read from the case.
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -15,6 +18,7 @@
 #include "sift/calibration/fit_file.hpp"
 #include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
+#include "sift/core/measured_csv.hpp"
 #include "sift/core/units.hpp"
 #include "sift/process_models/partition.hpp"
 #include "sift/process_models/registry.hpp"
@@ -31,6 +35,8 @@ struct PredictOptions {
   std::vector<std::string> params;
   std::string vary;
   bool json = false;
+  std::string csv;       // measured-data CSV of the prediction, when set
+  double csv_fed = 1e6;  // particles fed per class behind the CSV's counts
 };
 
 /// A design key that --vary can sweep: how to set it (value in the key's unit) and its allowed range.
@@ -221,8 +227,23 @@ void run_predict(const PredictOptions& o) {
   json params = json::object();
   for (std::size_t k = 0; k < theta.size(); ++k) params[model.parameters[k].name] = theta[k];
 
+  if (!(o.csv_fed > 0) || !(o.csv_fed <= 1e15))
+    throw core::InputError("--csv-fed", fmt(o.csv_fed, "%.17g"), "a count in (0, 1e+15]");
+  // The CSV's design name: the case's, or the case file's stem when it has none.
+  core::ScreenDesign named = c.design;
+  if (named.name.empty()) named.name = std::filesystem::path(case_path).stem().string();
+  auto write_csv = [&o](const std::vector<core::MeasuredDesign>& designs) {
+    try {
+      core::write_measured_csv(o.csv, designs);
+    } catch (const core::InputError& e) {
+      if (e.field() != "measured CSV") throw;
+      throw core::InputError("--csv", e.value(), e.allowed());
+    }
+  };
+
   if (o.vary.empty()) {
-    const auto p = predict(model, theta, c, c.design);
+    const auto p = predict(model, theta, c, named);
+    if (!o.csv.empty()) write_csv({core::measured_from_prediction(p.passing, c.feed, o.csv_fed)});
     if (o.json) {
       json j = result_json(p);
       j["model"] = model.name;
@@ -239,6 +260,17 @@ void run_predict(const PredictOptions& o) {
     return;
   }
   const Sweep sweep = parse_vary(o.vary);
+  if (!o.csv.empty()) {
+    // One design per value, named <design>@<key>=<value>.
+    std::vector<core::MeasuredDesign> rows;
+    core::ScreenDesign d = named;
+    for (double v : sweep.values) {
+      sweep.key.set(d, v);
+      d.name = named.name + "@" + sweep.key.name + "=" + fmt(v, "%.10g");
+      rows.push_back(core::measured_from_prediction(predict(model, theta, c, d).passing, c.feed, o.csv_fed));
+    }
+    write_csv(rows);
+  }
   if (o.json) {
     json list = json::array();
     core::ScreenDesign d = c.design;
@@ -283,6 +315,11 @@ void add_predict_command(CLI::App& app) {
       ->allow_extra_args(false);
   c->add_option("--vary", o->vary, "KEY=FROM:TO:N: sweep a case-file key over N values");
   c->add_flag("--json", o->json, "print one JSON document");
+  c->add_option(
+      "--csv", o->csv,
+      "also write the prediction as measured-data CSV (every column sift fit reads; with --vary one "
+      "design per value)");
+  c->add_option("--csv-fed", o->csv_fed, "particles fed per class behind the CSV's counts (default 1e6)");
   c->callback([o] { run_predict(*o); });
 }
 

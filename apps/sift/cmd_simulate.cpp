@@ -1,4 +1,6 @@
 // sift simulate: the full DEM of a screen case, written to an HDF5 run file, resumable after a kill.
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -36,6 +38,14 @@ void run(const SimulateOptions& o) {
     c.run.end_time_s = *o.end_time;
   }
   if (o.seed) c.run.seed = *o.seed;
+
+  // One writer per run file: a second `sift simulate` (or a study) resuming the same file while this one
+  // runs would interleave two histories in it. The lock goes with the process, so a kill releases it.
+  const std::string lock_path = o.output + ".lock";
+  const int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
+  if (lock_fd < 0) throw core::InputError("-o", o.output, "a path in a writable directory");
+  if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0)
+    throw core::InputError("-o", o.output, "a run file no other sift simulate is writing (it is locked)");
 
   std::unique_ptr<core::RunFileWriter> out;
   std::unique_ptr<dem::ScreenSimulation> sim;

@@ -13,5 +13,6 @@ void add_fit_command(CLI::App& app);
 void add_predict_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_passage_command(CLI::App& app);
+void add_study_command(CLI::App& app);
 
 }  // namespace sift::app

@@ -14,9 +14,12 @@ using process_models::ModelEntry;
 /// Standard deviation of a binomial proportion with expected value mu out of n trials. The proportion
 /// is shrunk towards 1/2 by half a count (Jeffreys-type) so that a proportion at exactly 0 or 1 keeps a
 /// finite weight: an exact 0 of 10,000 is strong evidence, not infinite evidence.
-double binomial_sigma(double mu, double n) {
+/// `dispersion` (>= 1) is the data's variance over the binomial one (particles that leave in bursts,
+/// attempts clustered by particle: docs/physics.md, "Intervals"), so that a fit to over-dispersed data
+/// weighs each point by what it is really worth.
+double binomial_sigma(double mu, double n, double dispersion = 1.0) {
   const double p = (mu * n + 0.5) / (n + 1.0);
-  return std::sqrt(p * (1.0 - p) / n);
+  return std::sqrt(std::max(1.0, dispersion) * p * (1.0 - p) / n);
 }
 
 enum class Kind { kOverall, kSegment, kAttempt };
@@ -28,6 +31,7 @@ struct Observation {
   std::size_t segment;
   double observed;
   double trials;  // particles fed (or attempts): the binomial n
+  double dispersion;
   double sigma;
 };
 
@@ -52,12 +56,13 @@ struct Problem {
         if (!(core::binomial_trials(c) > 0)) continue;  // no counts, no weight
         const std::size_t i = feed_index(dd, c.diameter);
         if (terms.overall)
-          obs.push_back({j, Kind::kOverall, i, 0, c.fraction_passing, core::binomial_trials(c),
-                         binomial_sigma(c.fraction_passing, core::binomial_trials(c))});
+          obs.push_back({j, Kind::kOverall, i, 0, c.fraction_passing, core::binomial_trials(c), c.dispersion,
+                         binomial_sigma(c.fraction_passing, core::binomial_trials(c), c.dispersion)});
         if (terms.along_deck && c.along_deck_fraction.size() == static_cast<std::size_t>(dd.segments)) {
           for (std::size_t s = 0; s < c.along_deck_fraction.size(); ++s) {
             const double f = c.along_deck_fraction[s];
-            obs.push_back({j, Kind::kSegment, i, s, f, core::binomial_trials(c), binomial_sigma(f, core::binomial_trials(c))});
+            obs.push_back({j, Kind::kSegment, i, s, f, core::binomial_trials(c), c.dispersion,
+                           binomial_sigma(f, core::binomial_trials(c), c.dispersion)});
           }
         }
       }
@@ -65,8 +70,8 @@ struct Problem {
         for (const auto& a : dd.attempts) {
           if (!(a.attempts > 0)) continue;
           const double f = a.passes / a.attempts;
-          obs.push_back({j, Kind::kAttempt, feed_index(dd, a.diameter), 0, f, a.attempts,
-                         binomial_sigma(f, a.attempts)});
+          obs.push_back({j, Kind::kAttempt, feed_index(dd, a.diameter), 0, f, a.attempts, a.dispersion,
+                         binomial_sigma(f, a.attempts, a.dispersion)});
         }
       }
     }
@@ -111,7 +116,7 @@ struct Problem {
     std::vector<double> v;
     model_values(theta, v);
     for (std::size_t i = 0; i < obs.size(); ++i)
-      obs[i].sigma = binomial_sigma(std::clamp(v[i], 0.0, 1.0), obs[i].trials);
+      obs[i].sigma = binomial_sigma(std::clamp(v[i], 0.0, 1.0), obs[i].trials, obs[i].dispersion);
   }
 };
 
@@ -199,6 +204,7 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
   res.identifiable = unc.identifiable;
   res.evaluations = sol.evaluations;
   res.local_algorithm = sol.local_algorithm;
+  res.working_covariance = unc.working_covariance;
   const double t = t_multiplier(options.confidence, unc.dof);
   for (std::size_t j = 0; j < k; ++j) {
     ParameterEstimate e;

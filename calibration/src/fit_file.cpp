@@ -48,8 +48,20 @@ json fit_to_json(const FitResult& fit) {
                    {"rmse_percentage_points", number(l.rmse_percentage_points)},
                    {"per_class", per_class(l.classes)}});
   }
+  json cov_names = json::array(), cov_log = json::array(), cov_rows = json::array();
+  const std::size_t k = fit.parameters.size();
+  for (std::size_t a = 0; a < k; ++a) {
+    cov_names.push_back(fit.parameters[a].descriptor.name);
+    cov_log.push_back(fit.parameters[a].descriptor.log_scale);
+    json row = json::array();
+    for (std::size_t b = 0; b < k; ++b)
+      row.push_back(fit.working_covariance.size() == k * k ? number(fit.working_covariance[a * k + b])
+                                                           : json(nullptr));
+    cov_rows.push_back(row);
+  }
   return {{"model", fit.model},
           {"parameters", params},
+          {"covariance", {{"names", cov_names}, {"log_scale", cov_log}, {"working", cov_rows}}},
           {"parameter_order",
            [&] {
              json a = json::array();
@@ -119,6 +131,35 @@ FittedModel parse_fit_json(const std::string& text, const std::string& origin) {
       throw core::InputError(origin + ": parameters." + name + ".value", v ? v->dump() : "(missing)",
                              "a number");
     f.parameters.emplace_back(name, v->get<double>());
+  }
+  if (j.contains("dof") && j["dof"].is_number_integer()) f.dof = j["dof"].get<int>();
+  if (j.contains("confidence") && j["confidence"].is_number()) f.confidence = j["confidence"].get<double>();
+  if (j.contains("covariance") && j["covariance"].is_object()) {
+    const json& c = j["covariance"];
+    const std::string where = origin + ": covariance";
+    if (!c.contains("names") || !c["names"].is_array() || !c.contains("working") || !c["working"].is_array())
+      throw core::InputError(where, c.dump().substr(0, 80), "{names: [...], working: [[...]]}");
+    for (const auto& n : c["names"]) {
+      if (!n.is_string()) throw core::InputError(where + ".names", n.dump(), "parameter names");
+      f.covariance_names.push_back(n.get<std::string>());
+    }
+    const std::size_t k = f.covariance_names.size();
+    if (c["working"].size() != k)
+      throw core::InputError(where + ".working", std::to_string(c["working"].size()) + " rows",
+                             std::to_string(k) + " rows");
+    for (const auto& row : c["working"]) {
+      if (!row.is_array() || row.size() != k)
+        throw core::InputError(where + ".working", row.dump().substr(0, 80),
+                               std::to_string(k) + " numbers (or null)");
+      for (const auto& x : row) {
+        if (x.is_null())
+          f.working_covariance.push_back(std::nan(""));
+        else if (x.is_number())
+          f.working_covariance.push_back(x.get<double>());
+        else
+          throw core::InputError(where + ".working", x.dump(), "a number or null");
+      }
+    }
   }
   return f;
 }

@@ -149,6 +149,7 @@ Uncertainty estimate_uncertainty(std::span<const Bound> bounds, const ResidualFn
   u.std_error.assign(k, std::numeric_limits<double>::quiet_NaN());
   u.working_std_error = u.std_error;
   u.covariance.assign(k * k, std::numeric_limits<double>::quiet_NaN());
+  u.working_covariance = u.covariance;
   u.informative_points = static_cast<int>(n);
   if (k == 0) {
     u.dof = static_cast<int>(n);
@@ -205,7 +206,9 @@ Uncertainty estimate_uncertainty(std::span<const Bound> bounds, const ResidualFn
     const double ga = bounds[a].log_scale ? theta[a] : 1.0;
     for (std::size_t b = 0; b < k; ++b) {
       const double gb = bounds[b].log_scale ? theta[b] : 1.0;
-      u.covariance[a * k + b] = ga * gb * cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+      const double w = cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+      u.working_covariance[a * k + b] = w;
+      u.covariance[a * k + b] = ga * gb * w;
     }
     u.working_std_error[a] = std::sqrt(cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)));
     u.std_error[a] = ga * u.working_std_error[a];

@@ -18,7 +18,8 @@ DesignData from_run(const core::RunData& run, const std::string& source) {
   d.observed = run.passing;
   d.observed.design = d.design;
   for (const auto& a : run.attempts)
-    d.attempts.push_back({a.diameter, static_cast<double>(a.attempts), static_cast<double>(a.passes)});
+    d.attempts.push_back(
+        {a.diameter, static_cast<double>(a.attempts), static_cast<double>(a.passes), a.p_dispersion});
   return d;
 }
 

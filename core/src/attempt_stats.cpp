@@ -4,6 +4,7 @@
 #include <gsl/gsl_cdf.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -86,6 +87,125 @@ double geometric_law_p_value(std::span<const std::int64_t> histogram) {
   return gsl_cdf_chisq_Q(chi2, dof);
 }
 
+Interval dispersed_wilson_interval(double fraction, double trials, double dispersion, double z) {
+  if (!(trials > 0)) return {0.0, 1.0};
+  const double n = trials / std::max(1.0, dispersion);
+  const double p = std::clamp(fraction, 0.0, 1.0);
+  const double z2 = z * z;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = z / (1 + z2 / n) * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n));
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+ClusteredRate clustered_rate(std::span<const AttemptHistory> histories, double z) {
+  ClusteredRate r;
+  for (const auto& h : histories) {
+    if (h.attempts <= 0) continue;  // a particle without attempts carries no information on p
+    ++r.clusters;
+    r.attempts += h.attempts;
+    r.passes += h.passed ? 1 : 0;
+  }
+  if (r.attempts == 0) {
+    r.estimate = kNaN;
+    return r;
+  }
+  const double a_tot = static_cast<double>(r.attempts);
+  const double p = static_cast<double>(r.passes) / a_tot;
+  r.estimate = p;
+  // Linearised variance of the ratio estimator sum(d_i) / sum(a_i) over independent particles i: the
+  // residuals d_i - p a_i carry whatever makes one particle's attempts alike (its size within the class,
+  // where on the deck and in how deep a bed it makes them), which the binomial variance p (1 - p) / A
+  // treats as independent. Their ratio is the dispersion factor.
+  if (r.clusters >= 2 && p > 0 && p < 1) {
+    double ss = 0;
+    for (const auto& h : histories) {
+      if (h.attempts <= 0) continue;
+      const double e = (h.passed ? 1.0 : 0.0) - p * static_cast<double>(h.attempts);
+      ss += e * e;
+    }
+    const double n = static_cast<double>(r.clusters);
+    const double v_cluster = n / (n - 1) * ss / (a_tot * a_tot);
+    const double v_binomial = p * (1 - p) / a_tot;
+    r.dispersion = std::max(1.0, v_cluster / v_binomial);
+  }
+  const Interval ci = dispersed_wilson_interval(p, a_tot, r.dispersion, z);
+  r.ci_low = ci.low;
+  r.ci_high = ci.high;
+  return r;
+}
+
+LifeTable life_table(std::span<const AttemptHistory> histories) {
+  LifeTable t;
+  std::int32_t k_max = 0;
+  for (const auto& h : histories) {
+    if (h.attempts < 0 || (h.passed && h.attempts < 1))
+      throw InputError("attempt history attempts", std::to_string(h.attempts),
+                       ">= 0, and >= 1 for a particle that passed (the passing attempt counts)");
+    k_max = std::max(k_max, h.attempts);
+  }
+  // ends[k] = particles whose history ends at attempt k; passes_at[k] = of them, those that passed.
+  std::vector<std::int64_t> ends(static_cast<std::size_t>(k_max) + 1, 0), passes_at(ends.size(), 0);
+  for (const auto& h : histories) {
+    ++ends[static_cast<std::size_t>(h.attempts)];
+    if (h.passed) ++passes_at[static_cast<std::size_t>(h.attempts)];
+    ++t.particles;
+    t.attempts += h.attempts;
+    t.passes += h.passed ? 1 : 0;
+  }
+  t.p_per_attempt = t.attempts > 0 ? static_cast<double>(t.passes) / static_cast<double>(t.attempts) : kNaN;
+  std::int64_t at_risk = t.particles - ends[0];  // particles with >= 1 attempt
+  for (std::int32_t k = 1; k <= k_max; ++k) {
+    HazardRow row;
+    row.attempt = k;
+    row.at_risk = at_risk;
+    row.passes = passes_at[static_cast<std::size_t>(k)];
+    row.hazard = at_risk > 0 ? static_cast<double>(row.passes) / static_cast<double>(at_risk) : kNaN;
+    const Interval ci = wilson_interval(row.passes, row.at_risk);
+    row.ci_low = ci.low;
+    row.ci_high = ci.high;
+    t.rows.push_back(row);
+    at_risk -= ends[static_cast<std::size_t>(k)];
+  }
+
+  // Constant hazard: pool attempt numbers into bins with >= 5 expected passes and failures, compare the
+  // bins' passes with at-risk x p. Under independent attempts of one p each attempt is a Bernoulli trial
+  // given the past, so the standardised bin totals are asymptotically independent normals (the argument
+  // of the log-rank test) and the statistic is chi-square with K - 1 degrees of freedom (p estimated).
+  t.constant_hazard_p_value = kNaN;
+  const double p = t.p_per_attempt;
+  if (!(p > 0 && p < 1)) return t;
+  struct Bin {
+    double at_risk = 0, passes = 0;
+  };
+  std::vector<Bin> bins;
+  Bin acc;
+  for (const auto& row : t.rows) {
+    acc.at_risk += static_cast<double>(row.at_risk);
+    acc.passes += static_cast<double>(row.passes);
+    if (acc.at_risk * p >= 5 && acc.at_risk * (1 - p) >= 5) {
+      bins.push_back(acc);
+      acc = {};
+    }
+  }
+  if (acc.at_risk > 0) {  // the short tail joins the last full bin
+    if (bins.empty()) {
+      bins.push_back(acc);
+    } else {
+      bins.back().at_risk += acc.at_risk;
+      bins.back().passes += acc.passes;
+    }
+  }
+  if (bins.size() < 2) return t;
+  double chi2 = 0;
+  for (const auto& b : bins) {
+    const double e = b.at_risk * p;
+    chi2 += (b.passes - e) * (b.passes - e) / (e * (1 - p));
+  }
+  t.constant_hazard_dof = static_cast<int>(bins.size()) - 1;
+  t.constant_hazard_p_value = gsl_cdf_chisq_Q(chi2, t.constant_hazard_dof);
+  return t;
+}
+
 std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> diameters,
                                                      std::span<const AttemptEvent> attempts,
                                                      std::span<const OutflowEvent> outflow,
@@ -94,12 +214,38 @@ std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> dia
   std::vector<AttemptClassStats> out(nc);
   for (std::size_t c = 0; c < nc; ++c) out[c].diameter = diameters[c];
 
+  // Two groupings of the attempts by particle. `window`: the attempts made in the steady window, for
+  // p = passes / attempts and its interval clustered by particle. `cohort`: the whole histories of the
+  // particles fed in the window, for the life table (a particle fed earlier would enter it part-way).
+  struct Tagged {
+    std::size_t cls;
+    AttemptHistory h;
+  };
+  std::unordered_map<std::uint64_t, Tagged> window, cohort;
+  for (const auto& f : feed)
+    if (f.time_s >= steady_from_s)
+      cohort.emplace(f.particle, Tagged{class_index(f.size_class, nc, "events/feed"), {}});
   for (const auto& a : attempts) {
     const std::size_t c = class_index(a.size_class, nc, "events/attempts");
-    if (a.time_s < steady_from_s || a.outcome == AttemptOutcome::kOpen) continue;
+    if (a.outcome == AttemptOutcome::kOpen) continue;
+    const bool pass = a.outcome == AttemptOutcome::kPass;
+    if (auto it = cohort.find(a.particle); it != cohort.end()) {
+      ++it->second.h.attempts;
+      it->second.h.passed = it->second.h.passed || pass;
+    }
+    if (a.time_s < steady_from_s) continue;
     ++out[c].attempts;
-    if (a.outcome == AttemptOutcome::kPass) ++out[c].passes;
+    if (pass) ++out[c].passes;
+    auto& w = window.try_emplace(a.particle, Tagged{c, {}}).first->second;
+    ++w.h.attempts;
+    w.h.passed = w.h.passed || pass;
   }
+  auto by_class = [nc](const std::unordered_map<std::uint64_t, Tagged>& m) {
+    std::vector<std::vector<AttemptHistory>> v(nc);
+    for (const auto& [id, t] : m) v[t.cls].push_back(t.h);
+    return v;
+  };
+  const auto window_histories = by_class(window), cohort_histories = by_class(cohort);
 
   // Where each particle was released, for the deck length it travelled before it left.
   std::unordered_map<std::uint64_t, double> fed_y;
@@ -134,13 +280,20 @@ std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> dia
 
   for (std::size_t c = 0; c < nc; ++c) {
     auto& s = out[c];
-    s.p_single_attempt =
-        s.attempts > 0 ? static_cast<double>(s.passes) / static_cast<double>(s.attempts) : kNaN;
-    const Interval ci = wilson_interval(s.passes, s.attempts);
-    s.p_ci_low = ci.low;
-    s.p_ci_high = ci.high;
+    const ClusteredRate rate = clustered_rate(window_histories[c]);
+    s.p_single_attempt = rate.estimate;
+    s.p_ci_low = rate.ci_low;
+    s.p_ci_high = rate.ci_high;
+    s.p_dispersion = rate.dispersion;
     s.mean_attempts_to_pass = passed[c] > 0 ? sum_k[c] / static_cast<double>(passed[c]) : kNaN;
-    s.geometric_law_p_value = geometric_law_p_value(s.attempts_to_pass_histogram);
+    LifeTable table = life_table(cohort_histories[c]);
+    s.hazard = std::move(table.rows);
+    s.life_table_particles = table.particles;
+    s.constant_hazard_p_value = table.constant_hazard_p_value;
+    s.constant_hazard_dof = table.constant_hazard_dof;
+    // The histogram of attempts at passage alone is truncated by censoring (a particle that leaves as
+    // oversize after 30 failures is missing from it), so the geometric law is tested on the life table.
+    s.geometric_law_p_value = table.constant_hazard_p_value;
     s.attempts_per_m = travel[c] > 0 ? attempts_left[c] / travel[c] : kNaN;
     s.mean_residence_time_s = left[c] > 0 ? residence[c] / static_cast<double>(left[c]) : kNaN;
   }
@@ -180,6 +333,36 @@ PassingResult compute_passing(const ScreenDesign& design, std::span<const double
     const auto k = static_cast<std::size_t>(std::clamp(s, 0.0, static_cast<double>(segments - 1)));
     segment_mass[c][k] += o.mass_kg;
   }
+  // Dispersion of the passing over time: the window cut into kPassingBlocks equal spans of leaving time,
+  // the Pearson statistic of the blocks' passed counts against one common fraction, per degree of
+  // freedom. Particles leave in bursts that share a bed state (a deep moment of the bed holds back a
+  // whole group), which makes the counts over-dispersed against the binomial law.
+  double t_end = steady_from_s;
+  for (const auto& o : outflow) t_end = std::max(t_end, o.time_s);
+  const double span = t_end - steady_from_s;
+  std::vector<std::array<double, 2>> blocks(nc * kPassingBlocks, {0.0, 0.0});  // {left, passed}
+  for (const auto& o : outflow) {
+    if (o.time_s < steady_from_s || !(span > 0)) continue;
+    const auto b = static_cast<std::size_t>(
+        std::min<double>(kPassingBlocks - 1, std::floor((o.time_s - steady_from_s) / span * kPassingBlocks)));
+    auto& cell = blocks[static_cast<std::size_t>(o.size_class) * kPassingBlocks + b];
+    cell[0] += 1;
+    if (o.kind == OutflowKind::kUndersize) cell[1] += 1;
+  }
+  for (std::size_t c = 0; c < nc; ++c) {
+    auto& cp = r.classes[c];
+    const double n_all = cp.leaving_count, p_all = n_all > 0 ? cp.passed_count / n_all : 0.0;
+    double chi2 = 0;
+    int used = 0;
+    for (std::size_t b = 0; b < kPassingBlocks; ++b) {
+      const auto& cell = blocks[c * kPassingBlocks + b];
+      if (cell[0] <= 0) continue;
+      ++used;
+      const double e = cell[0] * p_all;
+      if (p_all > 0 && p_all < 1) chi2 += (cell[1] - e) * (cell[1] - e) / (e * (1 - p_all));
+    }
+    cp.dispersion = used >= 2 ? std::max(1.0, chi2 / (used - 1)) : 1.0;
+  }
   for (std::size_t c = 0; c < nc; ++c) {
     auto& cp = r.classes[c];
     const double out = cp.leaving_mass_kg;
@@ -189,6 +372,34 @@ PassingResult compute_passing(const ScreenDesign& design, std::span<const double
       cp.along_deck_fraction[k] = out > 0 ? segment_mass[c][k] / out : 0.0;
   }
   return r;
+}
+
+WindowChecks check_window(const RunData& run, double tolerance, double min_leaving) {
+  WindowChecks w;
+  w.window_s = run.end_time_s - run.config.run.steady_from_s;
+  w.feed_rate_kg_s = run.config.feed.mass_rate_kg_s;
+  double fed = 0, out = 0;
+  for (const auto& c : run.passing.classes) {
+    fed += c.fed_mass_kg;
+    out += c.leaving_mass_kg;
+  }
+  if (w.window_s > 0) {
+    w.fed_rate_kg_s = fed / w.window_s;
+    w.outflow_rate_kg_s = out / w.window_s;
+  }
+  w.outflow_to_feed = w.feed_rate_kg_s > 0 ? w.outflow_rate_kg_s / w.feed_rate_kg_s : kNaN;
+  w.steady = std::abs(w.outflow_to_feed - 1.0) <= tolerance;
+  const double a_min = std::min(run.config.design.aperture_x, run.config.design.aperture_y);
+  w.min_leaving_passable = kNaN;
+  for (const auto& c : run.passing.classes) {
+    if (!(c.diameter < a_min)) continue;
+    if (!(c.leaving_count >= w.min_leaving_passable)) {  // NaN compares false: the first class sets it
+      w.min_leaving_passable = c.leaving_count;
+      w.min_leaving_diameter = c.diameter;
+    }
+  }
+  w.enough_leaving = w.min_leaving_passable >= min_leaving;
+  return w;
 }
 
 double mass_balance_error_kg(std::span<const ClassSummary> summary) {

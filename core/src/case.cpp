@@ -13,126 +13,12 @@
 #include "sift/core/contact_time.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
+#include "toml_reader.hpp"
 
 namespace sift::core {
 namespace {
-
-std::string fmt_num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
-
-/// Reads one TOML table, remembering which keys were consumed so that anything left is a typo.
-class TableReader {
- public:
-  TableReader(const toml::table* table, std::string name) : table_(table), name_(std::move(name)) {}
-
-  bool present(const std::string& key) const { return table_ && table_->contains(key); }
-
-  /// A number in [lo, hi] (open at the ends flagged). Missing and required: error.
-  std::optional<double> number(const std::string& key, double lo, double hi, bool required,
-                               bool lo_open = false, bool hi_open = false) {
-    used_.insert(key);
-    const std::string field = name_ + "." + key;
-    if (!present(key)) {
-      if (required) throw InputError(field, "(missing)", "a number in " + range(lo, hi, lo_open, hi_open));
-      return std::nullopt;
-    }
-    const auto& node = *table_->get(key);
-    std::optional<double> v;
-    if (auto f = node.value_exact<double>())
-      v = *f;
-    else if (auto i = node.value_exact<int64_t>())
-      v = static_cast<double>(*i);
-    if (!v) throw InputError(field, describe(node), "a number in " + range(lo, hi, lo_open, hi_open));
-    const bool bad = !std::isfinite(*v) || (lo_open ? *v <= lo : *v < lo) || (hi_open ? *v >= hi : *v > hi);
-    if (bad) throw InputError(field, fmt_num(*v), range(lo, hi, lo_open, hi_open));
-    return v;
-  }
-
-  std::optional<int64_t> integer(const std::string& key, int64_t lo, int64_t hi, bool required) {
-    used_.insert(key);
-    const std::string field = name_ + "." + key;
-    const std::string allowed = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    if (!present(key)) {
-      if (required) throw InputError(field, "(missing)", allowed);
-      return std::nullopt;
-    }
-    const auto& node = *table_->get(key);
-    auto i = node.value_exact<int64_t>();
-    if (!i) throw InputError(field, describe(node), allowed);
-    if (*i < lo || *i > hi) throw InputError(field, std::to_string(*i), allowed);
-    return i;
-  }
-
-  std::optional<std::string> string(const std::string& key) {
-    used_.insert(key);
-    if (!present(key)) return std::nullopt;
-    const auto& node = *table_->get(key);
-    auto s = node.value_exact<std::string>();
-    if (!s) throw InputError(name_ + "." + key, describe(node), "a string");
-    return s;
-  }
-
-  std::vector<double> numbers(const std::string& key, double lo, double hi, bool lo_open) {
-    used_.insert(key);
-    const std::string field = name_ + "." + key;
-    const std::string allowed = "a non-empty array of numbers in " + range(lo, hi, lo_open, false);
-    if (!present(key)) throw InputError(field, "(missing)", allowed);
-    const auto* arr = table_->get(key)->as_array();
-    if (!arr || arr->empty()) throw InputError(field, describe(*table_->get(key)), allowed);
-    std::vector<double> out;
-    for (size_t k = 0; k < arr->size(); ++k) {
-      const auto& node = *arr->get(k);
-      std::optional<double> v;
-      if (auto f = node.value_exact<double>())
-        v = *f;
-      else if (auto i = node.value_exact<int64_t>())
-        v = static_cast<double>(*i);
-      const std::string item = field + "[" + std::to_string(k) + "]";
-      if (!v) throw InputError(item, describe(node), allowed);
-      if (!std::isfinite(*v) || (lo_open ? *v <= lo : *v < lo) || *v > hi)
-        throw InputError(item, fmt_num(*v), range(lo, hi, lo_open, false));
-      out.push_back(*v);
-    }
-    return out;
-  }
-
-  void reject_unknown() const {
-    if (!table_) return;
-    for (const auto& [k, v] : *table_) {
-      const std::string key(k.str());
-      if (!used_.count(key))
-        throw InputError(name_ + "." + key, describe(v), "no such key in [" + name_ + "]");
-    }
-  }
-
- private:
-  static std::string range(double lo, double hi, bool lo_open, bool hi_open) {
-    auto side = [](double x) {
-      if (x == std::numeric_limits<double>::infinity()) return std::string("inf");
-      return fmt_num(x);
-    };
-    return std::string(lo_open ? "(" : "[") + side(lo) + ", " + side(hi) + (hi_open ? ")" : "]");
-  }
-  static std::string describe(const toml::node& node) {
-    std::ostringstream os;
-    if (node.is_table()) return "(a table)";
-    if (node.is_array()) return "(an array)";
-    node.visit([&](auto&& v) {
-      if constexpr (toml::is_string<decltype(v)>)
-        os << '"' << v.get() << '"';
-      else if constexpr (toml::is_value<decltype(v)>)
-        os << v.get();
-    });
-    return os.str();
-  }
-  const toml::table* table_;
-  std::string name_;
-  std::set<std::string> used_;
-};
+using detail::fmt_num;
+using detail::TableReader;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 

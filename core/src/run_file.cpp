@@ -761,7 +761,7 @@ std::vector<FeedEvent> read_feed_events(const std::string& path) {
   return read_table<FeedEvent>(f.get(), path, kFeed, feed_type());
 }
 
-RunData read_run(const std::string& path) {
+RunData read_run(const std::string& path, std::optional<double> steady_from_s) {
   h5::QuietErrors quiet;
   Handle f = open_run_file(path, H5F_ACC_RDONLY);
   const hid_t fid = f.get();
@@ -781,6 +781,11 @@ RunData read_run(const std::string& path) {
       r.config.run.steady_from_s = h5::read_attr_f64(g.get(), "steady_from_s", path, kParameters);
     if (h5::has_attr(g.get(), "segments"))
       r.config.run.segments = static_cast<int>(h5::read_attr_i64(g.get(), "segments", path, kParameters));
+  }
+  if (steady_from_s) {
+    if (!(*steady_from_s >= 0 && std::isfinite(*steady_from_s)))
+      throw InputError("steady_from_s", std::to_string(*steady_from_s), ">= 0 s");
+    r.config.run.steady_from_s = *steady_from_s;
   }
   const auto attempts = read_table<AttemptEvent>(fid, path, kAttempts, attempt_type());
   const auto outflow = read_table<OutflowEvent>(fid, path, kOutflow, outflow_type());
@@ -811,6 +816,14 @@ RunData read_run(const std::string& path) {
   r.passing = compute_passing(r.config.design, diameters, outflow, feed, steady, r.config.run.segments);
   r.attempts = compute_attempt_stats(diameters, attempts, outflow, feed, steady);
   return r;
+}
+
+double last_checkpoint_time(const std::string& path) {
+  h5::QuietErrors quiet;
+  Handle f = open_run_file(path, H5F_ACC_RDONLY);
+  if (!h5::exists(f.get(), kCheckpoint)) return 0.0;
+  Handle d = open_object(f.get(), path, kCheckpoint);
+  return h5::read_attr_f64(d.get(), "time_s", path, kCheckpoint);
 }
 
 std::string design_label(const RunData& run, const std::string& source) {

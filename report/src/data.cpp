@@ -191,8 +191,9 @@ DesignReport gather_design(const core::RunData& run, const std::string& source,
 }
 
 ReportData load_report_data(const std::vector<std::string>& run_paths,
-                            const std::vector<std::string>& fit_paths) {
-  if (run_paths.empty()) throw core::InputError("RUN.h5", "(none)", "one or more run files");
+                            const std::vector<std::string>& fit_paths, bool allow_no_runs) {
+  if (run_paths.empty() && !allow_no_runs)
+    throw core::InputError("RUN.h5", "(none)", "one or more run files");
   ReportData data;
   data.sift_version = SIFT_VERSION;
   for (const auto& p : fit_paths) data.fits.push_back(parse_fit(read_text(p, "fit file"), p));

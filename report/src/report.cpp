@@ -47,7 +47,9 @@ ReportFiles write_report(const ReportOptions& o) {
   const fs::path out_dir = out_path.has_parent_path() ? out_path.parent_path() : fs::path(".");
   if (!fs::is_directory(out_dir)) throw core::InputError("-o", o.output, "a path in an existing folder");
 
-  const ReportData data = load_report_data(o.runs, o.fits);
+  ReportData data = o.runs.empty() && !o.run_data.empty() ? load_report_data({}, o.fits, true)
+                                                          : load_report_data(o.runs, o.fits);
+  for (const auto& [source, run] : o.run_data) data.designs.push_back(gather_design(run, source, data.fits));
   const auto figures = build_figures(data);
 
   ReportFiles files;

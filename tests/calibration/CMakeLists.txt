@@ -5,3 +5,9 @@ sift_add_test(test_fit_cli test_fit_cli.cpp LIBS sift_calibration LABELS unit)
 # The CLI tests run the built binary: its path is a compile definition, and it must be built first.
 target_compile_definitions(test_fit_cli PRIVATE SIFT_BINARY="$<TARGET_FILE:sift>")
 add_dependencies(test_fit_cli sift)
+# Predictions on data/cases written as CSV, read back and fitted (every model), and `sift predict --csv`.
+sift_add_test(test_csv_round_trip test_csv_round_trip.cpp LIBS sift_calibration LABELS unit)
+target_compile_definitions(test_csv_round_trip PRIVATE SIFT_BINARY="$<TARGET_FILE:sift>"
+                                                       SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_csv_round_trip sift)
+sift_add_test(test_bands test_bands.cpp LIBS sift_calibration LABELS unit)

@@ -21,6 +21,7 @@ struct AttemptPoint {
   double diameter = 0;  // m
   double attempts = 0;
   double passes = 0;
+  double dispersion = 1;  // variance of passes / attempts over the binomial one (clustering by particle)
 };
 
 struct DesignData {

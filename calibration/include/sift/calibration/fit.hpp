@@ -58,6 +58,9 @@ struct FitResult {
   bool identifiable = true;
   int evaluations = 0;
   std::string local_algorithm;
+  /// Covariance of the parameters in the working coordinates (ln theta for log-scaled ones), row-major
+  /// k x k, scaled by the residual variance; NaN when not identifiable. What prediction bands propagate.
+  std::vector<double> working_covariance;
   std::vector<LeaveOneOut> leave_one_out;            // empty with a single design
   std::vector<std::vector<ClassComparison>> fitted;  // per design, the fit against its data
 };

@@ -12,7 +12,8 @@
 
 namespace sift::calibration {
 
-/// Keys: model, parameters {name: {value, std_error, ci_low, ci_high, unit}}, r2, rmse (fraction),
+/// Keys: model, parameters {name: {value, std_error, ci_low, ci_high, unit}}, covariance {names,
+/// log_scale, working (k x k rows; ln theta for log-scaled parameters)}, r2, rmse (fraction),
 /// rmse_percentage_points, aic, n_points, dof, leave_one_out [{design, rmse_percentage_points, per_class}],
 /// plus terms, confidence, chi2, evaluations. Non-finite numbers are written as null.
 nlohmann::json fit_to_json(const FitResult& fit);
@@ -23,6 +24,12 @@ nlohmann::json fit_file_json(const FitResult& fit, const std::vector<DesignData>
 struct FittedModel {
   std::string model;
   std::vector<std::pair<std::string, double>> parameters;  // name -> value (SI)
+  /// From "covariance" (fits written since intervals were added; empty before): the working-coordinate
+  /// covariance over `covariance_names` (row-major), the fit's degrees of freedom and confidence level.
+  std::vector<std::string> covariance_names;
+  std::vector<double> working_covariance;
+  int dof = 0;
+  double confidence = 0.95;
 };
 
 /// Reads the model and parameter values of a fit.json; core::InputError naming the file and key otherwise.

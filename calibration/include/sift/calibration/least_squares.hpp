@@ -43,9 +43,12 @@ struct Uncertainty {
   /// In the working coordinate: ln(theta) for log-scaled parameters (a relative error), theta otherwise.
   std::vector<double> working_std_error;
   std::vector<double> covariance;  // physical, row-major k x k, scaled by the residual variance
-  double residual_variance = 0;    // ssr / (n - k)
-  int informative_points = 0;      // n: residuals that are nonzero or move with some parameter
-  int dof = 0;                     // n - k
+  /// The same in the working coordinates (ln theta for log-scaled parameters): what prediction bands
+  /// propagate, since the model is closer to linear in them.
+  std::vector<double> working_covariance;
+  double residual_variance = 0;  // ssr / (n - k)
+  int informative_points = 0;    // n: residuals that are nonzero or move with some parameter
+  int dof = 0;                   // n - k
   bool identifiable = true;
 };
 

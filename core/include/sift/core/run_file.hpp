@@ -16,12 +16,14 @@
 // checkpointed file intact.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "sift/core/case.hpp"
 #include "sift/core/events.hpp"
+#include "sift/core/hazard.hpp"
 #include "sift/core/passing_result.hpp"
 #include "sift/core/vec3.hpp"
 
@@ -79,11 +81,21 @@ struct AttemptClassStats {
   double diameter = 0;        // m
   std::int64_t attempts = 0;  // closed attempts (passes + failures) started in the steady window
   std::int64_t passes = 0;
-  double p_single_attempt = 0;                           // passes / attempts
-  double p_ci_low = 0, p_ci_high = 0;                    // 95 % Wilson interval
-  double mean_attempts_to_pass = 0;                      // mean attempt number at passage
+  double p_single_attempt = 0;  // passes / attempts
+  // 95 % interval of p_single_attempt, clustered by particle (core::clustered_rate), and its dispersion
+  // factor (cluster-robust variance / binomial variance, >= 1).
+  double p_ci_low = 0, p_ci_high = 0;
+  double p_dispersion = 1;
+  // Mean attempt number at passage, over particles that passed: conditional on passing, so it is not
+  // 1 / p when particles are censored (leave as oversize, or are on the deck when the run ends).
+  double mean_attempts_to_pass = 0;
   std::vector<std::int64_t> attempts_to_pass_histogram;  // [k-1] = number passed at attempt k
-  double geometric_law_p_value = 0;  // chi-square test of the attempt number at passage against geometric(p)
+  // Life table of the particles fed in the steady window, followed until they pass or are censored.
+  std::vector<HazardRow> hazard;
+  std::int64_t life_table_particles = 0;
+  double constant_hazard_p_value = 0;  // test of h(k) = p for all k on the censored data (NaN: too few)
+  int constant_hazard_dof = 0;
+  double geometric_law_p_value = 0;  // the same test: independent attempts of one p <=> geometric law
   double attempts_per_m = 0;         // attempts per particle per metre of deck travelled
   double mean_residence_time_s = 0;
 };
@@ -100,7 +112,13 @@ struct RunData {
 };
 
 /// Read a run file and compute passings and attempt statistics. Errors name the file and dataset.
-RunData read_run(const std::string& path);
+/// `steady_from_s`, when given, replaces the run's own start of the steady window (a window chosen after
+/// the run, e.g. once the outflow is seen to have settled).
+RunData read_run(const std::string& path, std::optional<double> steady_from_s = std::nullopt);
+
+/// The simulated time of a run file's last checkpoint (0 when it has none yet), without reading its
+/// tables: what a study polls to follow its runs. InputError when the file cannot be opened.
+double last_checkpoint_time(const std::string& path);
 
 /// The name a run's design goes by in fits and reports: the case's deck name, or else the file's stem.
 std::string design_label(const RunData& run, const std::string& source);

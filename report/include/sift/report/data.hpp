@@ -113,8 +113,9 @@ DesignReport gather_design(const core::RunData& run, const std::string& source,
 
 /// Reads every run file (core::read_run) and fit file; an unreadable or malformed file is a
 /// core::InputError naming it.
+/// `allow_no_runs`: the caller adds its designs itself (from runs it has read).
 ReportData load_report_data(const std::vector<std::string>& run_paths,
-                            const std::vector<std::string>& fit_paths);
+                            const std::vector<std::string>& fit_paths, bool allow_no_runs = false);
 
 /// The smaller aperture side, the one that bounds the largest sphere that can pass (m).
 inline double limiting_aperture(const core::ScreenDesign& d) {

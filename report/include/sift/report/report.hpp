@@ -4,12 +4,17 @@
 // load_report_data (data.hpp) -> build_figures (figures.hpp) -> GnuplotRenderer (gnuplot.hpp) ->
 // assemble_html (html.hpp).
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "sift/core/run_file.hpp"
 
 namespace sift::report {
 
 struct ReportOptions {
   std::vector<std::string> runs;  // RUN.h5 files, one design each
+  /// Runs already read (source name, data), reported after `runs`: what a study has from summaries.
+  std::vector<std::pair<std::string, core::RunData>> run_data;
   std::vector<std::string> fits;  // fit.json files
   std::string output;             // REPORT.html
   bool pdf = false;               // also REPORT_figN.pdf next to the report

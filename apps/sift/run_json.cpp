@@ -1,0 +1,178 @@
+// The JSON of a run's statistics (json_out.hpp).
+#include <limits>
+
+#include "json_out.hpp"
+#include "sift/core/attempt_stats.hpp"
+#include "sift/core/errors.hpp"
+#include "sift/core/units.hpp"
+
+namespace sift::app {
+
+nlohmann::json hazard_json(std::span<const core::HazardRow> rows) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& h : rows)
+    a.push_back({{"attempt", h.attempt},
+                 {"at_risk", h.at_risk},
+                 {"passes", h.passes},
+                 {"hazard", number(h.hazard)},
+                 {"ci_low", number(h.ci_low)},
+                 {"ci_high", number(h.ci_high)}});
+  return a;
+}
+
+nlohmann::json window_json(const core::WindowChecks& w) {
+  return {{"window_s", w.window_s},
+          {"feed_rate_kg_s", w.feed_rate_kg_s},
+          {"fed_rate_kg_s", w.fed_rate_kg_s},
+          {"outflow_rate_kg_s", w.outflow_rate_kg_s},
+          {"outflow_to_feed", number(w.outflow_to_feed)},
+          {"steady_within_5_percent", w.steady},
+          {"min_leaving_passable", number(w.min_leaving_passable)},
+          {"min_leaving_diameter_mm", core::units::to_mm(w.min_leaving_diameter)},
+          {"at_least_2000_leaving", w.enough_leaving}};
+}
+
+nlohmann::json run_json(const core::RunData& r) {
+  nlohmann::json classes = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.passing.classes.size(); ++k) {
+    const auto& p = r.passing.classes[k];
+    const auto& a = r.attempts.at(k);
+    nlohmann::json along = nlohmann::json::array();
+    for (double f : p.along_deck_fraction) along.push_back(number(f));
+    const core::Interval ci =
+        core::dispersed_wilson_interval(p.fraction_passing, core::binomial_trials(p), p.dispersion);
+    classes.push_back({
+        {"diameter_mm", core::units::to_mm(p.diameter)},
+        {"fed_count", static_cast<std::int64_t>(p.fed_count)},
+        {"fed_mass_kg", p.fed_mass_kg},
+        {"passed_count", static_cast<std::int64_t>(p.passed_count)},
+        {"passed_mass_kg", p.passed_mass_kg},
+        {"leaving_count", static_cast<std::int64_t>(p.leaving_count)},
+        {"leaving_mass_kg", p.leaving_mass_kg},
+        {"percent_passing", 100.0 * p.fraction_passing},
+        {"percent_passing_ci_low", 100.0 * ci.low},
+        {"percent_passing_ci_high", 100.0 * ci.high},
+        {"passing_dispersion", p.dispersion},
+        {"attempts", a.attempts},
+        {"passes", a.passes},
+        {"p_single_attempt", number(a.p_single_attempt)},
+        {"p_ci_low", number(a.p_ci_low)},
+        {"p_ci_high", number(a.p_ci_high)},
+        {"p_per_attempt", number(a.p_single_attempt)},
+        {"p_per_attempt_ci_low", number(a.p_ci_low)},
+        {"p_per_attempt_ci_high", number(a.p_ci_high)},
+        {"p_dispersion", a.p_dispersion},
+        {"hazard", hazard_json(a.hazard)},
+        {"life_table_particles", a.life_table_particles},
+        {"constant_hazard_p_value", number(a.constant_hazard_p_value)},
+        {"constant_hazard_dof", a.constant_hazard_dof},
+        {"mean_attempts_to_pass", number(a.mean_attempts_to_pass)},
+        {"attempts_to_pass_histogram", a.attempts_to_pass_histogram},
+        {"geometric_law_p_value", number(a.geometric_law_p_value)},
+        {"attempts_per_m", number(a.attempts_per_m)},
+        {"mean_residence_time_s", number(a.mean_residence_time_s)},
+        {"along_deck_fraction", along},
+    });
+  }
+  nlohmann::json summary = nlohmann::json::array();
+  for (const auto& c : r.summary)
+    summary.push_back({{"diameter_mm", core::units::to_mm(c.diameter)},
+                       {"fed_count", c.fed_count},
+                       {"undersize_count", c.undersize_count},
+                       {"oversize_count", c.oversize_count},
+                       {"on_deck_count", c.on_deck_count},
+                       {"fed_mass_kg", c.fed_mass_kg},
+                       {"undersize_mass_kg", c.undersize_mass_kg},
+                       {"oversize_mass_kg", c.oversize_mass_kg},
+                       {"on_deck_mass_kg", c.on_deck_mass_kg}});
+  return {{"run_file", nullptr},  // filled by the caller
+          {"design", r.passing.design.name},
+          {"seed", r.seed},
+          {"time_step_s", r.time_step_s},
+          {"case_toml", r.config.source_text},
+          {"run_summary", summary},
+          {"steady_from_s", r.config.run.steady_from_s},
+          {"end_time_s", r.end_time_s},
+          {"segments", r.config.run.segments},
+          {"mass_balance_error_kg", number(r.mass_balance_error_kg)},
+          {"steady_window", window_json(core::check_window(r))},
+          {"classes", classes}};
+}
+
+namespace {
+
+double real(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key))
+    throw core::InputError(std::string("summary.") + key, "(missing)", "a number or null");
+  const auto& v = j[key];
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  if (!v.is_number()) throw core::InputError(std::string("summary.") + key, v.dump(), "a number or null");
+  return v.get<double>();
+}
+
+}  // namespace
+
+core::RunData run_from_json(const nlohmann::json& j, const std::string& origin) {
+  core::RunData r;
+  try {
+    r.config = core::parse_case(j.at("case_toml").get<std::string>(), origin + ":case_toml");
+    r.seed = j.at("seed").get<std::uint64_t>();
+    r.time_step_s = j.at("time_step_s").get<double>();
+    r.end_time_s = j.at("end_time_s").get<double>();
+    r.config.run.seed = r.seed;
+    r.config.run.time_step_s = r.time_step_s;
+    r.config.run.steady_from_s = j.at("steady_from_s").get<double>();
+    r.config.run.segments = j.at("segments").get<int>();
+    r.mass_balance_error_kg = real(j, "mass_balance_error_kg");
+    for (const auto& c : j.at("run_summary"))
+      r.summary.push_back({core::units::from_mm(c.at("diameter_mm").get<double>()),
+                           c.at("fed_count").get<std::int64_t>(), c.at("undersize_count").get<std::int64_t>(),
+                           c.at("oversize_count").get<std::int64_t>(),
+                           c.at("on_deck_count").get<std::int64_t>(), c.at("fed_mass_kg").get<double>(),
+                           c.at("undersize_mass_kg").get<double>(), c.at("oversize_mass_kg").get<double>(),
+                           c.at("on_deck_mass_kg").get<double>()});
+    r.passing.design = r.config.design;
+    for (const auto& c : j.at("classes")) {
+      core::ClassPassing p;
+      p.diameter = core::units::from_mm(c.at("diameter_mm").get<double>());
+      p.fed_count = c.at("fed_count").get<double>();
+      p.fed_mass_kg = c.at("fed_mass_kg").get<double>();
+      p.passed_count = c.at("passed_count").get<double>();
+      p.passed_mass_kg = c.at("passed_mass_kg").get<double>();
+      p.leaving_count = c.at("leaving_count").get<double>();
+      p.leaving_mass_kg = c.at("leaving_mass_kg").get<double>();
+      p.fraction_passing = c.at("percent_passing").get<double>() / 100.0;
+      p.dispersion = c.at("passing_dispersion").get<double>();
+      for (const auto& f : c.at("along_deck_fraction"))
+        p.along_deck_fraction.push_back(f.is_null() ? 0.0 : f.get<double>());
+      r.passing.classes.push_back(std::move(p));
+      core::AttemptClassStats a;
+      a.diameter = r.passing.classes.back().diameter;
+      a.attempts = c.at("attempts").get<std::int64_t>();
+      a.passes = c.at("passes").get<std::int64_t>();
+      a.p_single_attempt = real(c, "p_single_attempt");
+      a.p_ci_low = real(c, "p_ci_low");
+      a.p_ci_high = real(c, "p_ci_high");
+      a.p_dispersion = c.at("p_dispersion").get<double>();
+      a.mean_attempts_to_pass = real(c, "mean_attempts_to_pass");
+      a.attempts_to_pass_histogram = c.at("attempts_to_pass_histogram").get<std::vector<std::int64_t>>();
+      for (const auto& h : c.at("hazard"))
+        a.hazard.push_back({h.at("attempt").get<std::int32_t>(), h.at("at_risk").get<std::int64_t>(),
+                            h.at("passes").get<std::int64_t>(), real(h, "hazard"), real(h, "ci_low"),
+                            real(h, "ci_high")});
+      a.life_table_particles = c.at("life_table_particles").get<std::int64_t>();
+      a.constant_hazard_p_value = real(c, "constant_hazard_p_value");
+      a.constant_hazard_dof = c.at("constant_hazard_dof").get<int>();
+      a.geometric_law_p_value = real(c, "geometric_law_p_value");
+      a.attempts_per_m = real(c, "attempts_per_m");
+      a.mean_residence_time_s = real(c, "mean_residence_time_s");
+      r.attempts.push_back(std::move(a));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(origin, "(malformed run summary)",
+                           std::string("a summary written by sift study: ") + e.what());
+  }
+  return r;
+}
+
+}  // namespace sift::app

@@ -1,0 +1,277 @@
+// The measured-data CSV is lossless for what the models read: for every model of the registry, a noise-free
+// prediction on the study's designs (data/cases: base and the aperture-shape series) written as CSV, read
+// back and fitted, gives back the parameters it was made with. The original ten columns alone do not (the
+// feed zone, and with it where the attempts start, is lost).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sift/calibration/data_set.hpp"
+#include "sift/calibration/fit.hpp"
+#include "sift/core/case.hpp"
+#include "sift/core/measured_csv.hpp"
+#include "sift/process_models/registry.hpp"
+
+namespace cal = sift::calibration;
+namespace core = sift::core;
+namespace pm = sift::process_models;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kCaseNames = {"base",       "series_ax7",    "series_ax10p5", "series_ax14",
+                                             "series_ay7", "series_ay10p5", "series_ay14"};
+
+std::string case_path(const std::string& name) {
+  return std::string(SIFT_SOURCE_DIR) + "/data/cases/" + name + ".toml";
+}
+
+const std::vector<core::Case>& study_cases() {
+  static const std::vector<core::Case> cases = [] {
+    std::vector<core::Case> out;
+    for (const auto& n : kCaseNames) out.push_back(core::load_case(case_path(n)));
+    return out;
+  }();
+  return cases;
+}
+
+/// Parameters away from the defaults (the solver's start), inside the bounds: a rate 1.95 times its default
+/// (150 /m -> 292.5 /m), any other parameter a quarter of the way from its default to its upper bound.
+std::vector<double> truth_of(const pm::ModelEntry& m) {
+  std::vector<double> t;
+  for (const auto& p : m.parameters) {
+    const double v =
+        p.log_scale ? 1.95 * p.default_value : p.default_value + 0.25 * (p.upper - p.default_value);
+    t.push_back(std::clamp(v, p.lower, p.upper));
+  }
+  return t;
+}
+
+constexpr double kFed = 1e6;  // particles per class behind the counts
+
+std::string predicted_csv(const pm::ModelEntry& m, const std::vector<double>& theta) {
+  std::vector<core::MeasuredDesign> designs;
+  for (const auto& c : study_cases())
+    designs.push_back(
+        core::measured_from_prediction(m.predict(c.design, c.feed, theta, c.run.segments), c.feed, kFed));
+  return core::format_measured_csv(designs);
+}
+
+std::vector<cal::DesignData> read_back(const std::string& text) {
+  std::vector<cal::DesignData> out;
+  for (const auto& m : core::parse_measured_csv(text, "round-trip.csv"))
+    out.push_back(cal::from_measured(m, "round-trip.csv"));
+  return out;
+}
+
+/// The original format: the first ten columns of every line.
+std::string ten_columns(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    std::size_t cut = 0;
+    for (int k = 0; k < 10 && cut != std::string::npos; ++k) cut = line.find(',', cut + (k > 0));
+    out += line.substr(0, cut) + "\n";
+  }
+  return out;
+}
+
+void expect_rel(double got, double want, double tol, const std::string& what) {
+  EXPECT_LE(std::abs(got - want), tol * std::max(std::abs(want), 1e-300))
+      << what << ": " << got << " vs " << want;
+}
+
+class EveryModel : public ::testing::TestWithParam<std::string> {};
+
+std::vector<std::string> model_names() {
+  std::vector<std::string> names;
+  for (const auto& m : pm::model_registry()) names.push_back(m.name);
+  return names;
+}
+
+}  // namespace
+
+TEST(CsvRoundTrip, TheRegistryAndTheCasesAreThere) {
+  EXPECT_GE(model_names().size(), 10u);
+  ASSERT_EQ(study_cases().size(), 7u);
+  for (const auto& c : study_cases()) EXPECT_EQ(c.run.segments, 10);
+}
+
+TEST_P(EveryModel, WhatThePredictionReadsSurvivesTheCsv) {
+  const auto model = pm::find_model(GetParam());
+  const auto theta = truth_of(model);
+  const auto data = read_back(predicted_csv(model, theta));
+  ASSERT_EQ(data.size(), study_cases().size());
+  for (std::size_t j = 0; j < data.size(); ++j) {
+    const core::Case& c = study_cases()[j];
+    const cal::DesignData& d = data[j];
+    SCOPED_TRACE(d.name);
+    EXPECT_EQ(d.name, c.design.name);
+    EXPECT_EQ(d.segments, c.run.segments);
+    const auto &a = d.design, &b = c.design;
+    for (auto [got, want, what] : {std::tuple{a.aperture_x, b.aperture_x, "aperture_x"},
+                                   {a.aperture_y, b.aperture_y, "aperture_y"},
+                                   {a.bar_x, b.bar_x, "bar_x"},
+                                   {a.bar_y, b.bar_y, "bar_y"},
+                                   {a.length, b.length, "length"},
+                                   {a.width, b.width, "width"},
+                                   {a.thickness, b.thickness, "thickness"},
+                                   {a.incline_rad, b.incline_rad, "incline"},
+                                   {a.amplitude, b.amplitude, "amplitude"},
+                                   {a.frequency_hz, b.frequency_hz, "frequency"},
+                                   {a.vibration_angle_rad, b.vibration_angle_rad, "vibration angle"},
+                                   {d.feed.mass_rate_kg_s, c.feed.mass_rate_kg_s, "feed rate"},
+                                   {d.feed.zone_length, c.feed.zone_length, "zone length"}})
+      expect_rel(got, want, 1e-15, what);
+    EXPECT_EQ(d.feed.zone_start, c.feed.zone_start);
+    ASSERT_EQ(d.feed.classes.size(), c.feed.classes.size());
+    for (std::size_t i = 0; i < c.feed.classes.size(); ++i) {
+      expect_rel(d.feed.classes[i].diameter, c.feed.classes[i].diameter, 1e-15, "diameter");
+      expect_rel(d.feed.classes[i].mass_fraction, c.feed.classes[i].mass_fraction, 1e-15, "mass fraction");
+    }
+    // The model predicts the same from what was read back as from the case.
+    const auto from_case = model.predict(c.design, c.feed, theta, c.run.segments);
+    const auto from_csv = model.predict(d.design, d.feed, theta, d.segments);
+    ASSERT_EQ(d.observed.classes.size(), from_case.classes.size());
+    for (std::size_t i = 0; i < from_case.classes.size(); ++i) {
+      const auto &p = from_case.classes[i], &q = from_csv.classes[i], &o = d.observed.classes[i];
+      EXPECT_NEAR(q.fraction_passing, p.fraction_passing, 1e-13);
+      EXPECT_NEAR(o.fraction_passing, p.fraction_passing, 1e-15);
+      EXPECT_EQ(o.fed_count, kFed);
+      ASSERT_EQ(o.along_deck_fraction.size(), p.along_deck_fraction.size());
+      for (std::size_t s = 0; s < p.along_deck_fraction.size(); ++s) {
+        EXPECT_NEAR(q.along_deck_fraction[s], p.along_deck_fraction[s], 1e-13);
+        EXPECT_NEAR(o.along_deck_fraction[s], p.along_deck_fraction[s], 1e-15);
+      }
+    }
+  }
+}
+
+TEST_P(EveryModel, FitOfTheCsvRecoversTheParameters) {
+  const auto model = pm::find_model(GetParam());
+  const auto truth = truth_of(model);
+  const auto data = read_back(predicted_csv(model, truth));
+  for (const bool along_deck : {false, true}) {
+    SCOPED_TRACE(along_deck ? "overall and along-deck passings" : "overall passings");
+    cal::FitOptions o;
+    o.leave_one_out = false;
+    o.terms.along_deck = along_deck;
+    const auto fit = cal::fit_model(model, data, o);
+    EXPECT_TRUE(fit.identifiable);
+    for (std::size_t k = 0; k < truth.size(); ++k) {
+      const auto& p = fit.parameters[k];
+      expect_rel(p.value, truth[k], 1e-4, p.descriptor.name);
+      std::printf(
+          "  %-16s %-5s %-30s %.9g (truth %.9g, rel. error %.2e, std error %.2e), chi2 %.3g on %d dof\n",
+          model.name.c_str(), along_deck ? "+deck" : "", p.descriptor.name.c_str(), p.value, truth[k],
+          std::abs(p.value - truth[k]) / truth[k], p.std_error, fit.chi2, fit.dof);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Registry, EveryModel, ::testing::ValuesIn(model_names()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string n = info.param;
+                           std::replace(n.begin(), n.end(), '-', '_');
+                           return n;
+                         });
+
+TEST(CsvRoundTrip, TheOriginalTenColumnsLoseTheFeedZone) {
+  // What the issue reported: the feed point at the default 25 mm instead of the cases' 30 mm, the attempts
+  // rate comes out biased (and the chi-square shows a misfit) although the data are exact.
+  const auto model = pm::find_model("geometric-constant");
+  const std::string full = predicted_csv(model, {292.5});
+  const auto lossy = read_back(ten_columns(full));
+  EXPECT_EQ(lossy[0].feed.zone_length, 0.05);
+  cal::FitOptions o;
+  o.leave_one_out = false;
+  const auto fit = cal::fit_model(model, lossy, o);
+  EXPECT_GT(std::abs(fit.parameters[0].value - 292.5) / 292.5, 1e-3) << fit.parameters[0].value;
+  const auto exact = cal::fit_model(model, read_back(full), o);
+  std::printf("  10 columns: %.6g /m (chi2 %.4g on %d dof); all columns: %.9g /m (chi2 %.3g)\n",
+              fit.parameters[0].value, fit.chi2, fit.dof, exact.parameters[0].value, exact.chi2);
+  expect_rel(exact.parameters[0].value, 292.5, 1e-4, "attempts_per_m");
+}
+
+namespace {
+
+struct CliRun {
+  int status;
+  std::string out, err;
+};
+
+CliRun run_sift(const fs::path& dir, const std::string& args) {
+  const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string("\"") + SIFT_BINARY + "\" " + args + " > \"" + out.string() +
+                          "\" 2> \"" + err.string() + "\"";
+  const int raw = std::system(cmd.c_str());
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+}
+
+std::string q(const fs::path& p) {
+  return "\"" + p.string() + "\"";
+}
+
+}  // namespace
+
+TEST(CsvRoundTrip, PredictWritesTheCsvThatFitReads) {
+  const fs::path dir = fs::temp_directory_path() / ("sift_csv_round_trip_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string predict = "predict --model geometric-constant --param attempts_per_m=292.5 ";
+  // --json stays as it was; --csv only adds the file.
+  const auto plain = run_sift(dir, predict + q(case_path("base")) + " --json");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  std::string fits;
+  for (const auto& name : kCaseNames) {
+    const auto r = run_sift(dir, predict + q(case_path(name)) + " --json --csv " + q(dir / (name + ".csv")));
+    ASSERT_EQ(r.status, 0) << r.err;
+    if (name == "base") {
+      EXPECT_EQ(r.out, plain.out);
+    }
+    fits += ' ';
+    fits += q(dir / (name + ".csv"));
+  }
+  const auto base = core::read_measured_csv((dir / "base.csv").string());
+  ASSERT_EQ(base.size(), 1u);
+  EXPECT_EQ(base[0].design.name, "base");
+  EXPECT_EQ(base[0].segments, 10);
+  EXPECT_EQ(base[0].feed.zone_length, 0.06);
+  EXPECT_EQ(base[0].passing.classes[0].fed_count, 1e6);  // the default --csv-fed
+
+  const auto fit =
+      run_sift(dir, "fit" + fits + " --model geometric-constant --json -o " + q(dir / "fit.json"));
+  ASSERT_EQ(fit.status, 0) << fit.err;
+  const double value = nlohmann::json::parse(fit.out)["parameters"]["attempts_per_m"]["value"].get<double>();
+  std::printf("  sift predict --csv | sift fit: attempts_per_m = %.9g (truth 292.5)\n", value);
+  expect_rel(value, 292.5, 1e-4, "attempts_per_m");
+
+  // A sweep writes one design per value; a bad --csv-fed is an input error.
+  const auto sweep = run_sift(
+      dir, predict + q(case_path("base")) + " --vary aperture_y_mm=3.5:7:3 --csv " + q(dir / "sweep.csv"));
+  ASSERT_EQ(sweep.status, 0) << sweep.err;
+  const auto swept = core::read_measured_csv((dir / "sweep.csv").string());
+  ASSERT_EQ(swept.size(), 3u);
+  EXPECT_EQ(swept[2].design.name, "base@aperture_y_mm=7");
+  EXPECT_DOUBLE_EQ(swept[2].design.aperture_y, 7e-3);
+  const auto bad =
+      run_sift(dir, predict + q(case_path("base")) + " --csv " + q(dir / "x.csv") + " --csv-fed 0");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--csv-fed"), std::string::npos) << bad.err;
+  fs::remove_all(dir);
+}

@@ -1,0 +1,218 @@
+// End to end: `sift study` on two tiny decks (a square and a slot), one with two seeds. Checks the
+// outputs it promises, that `sift fit DIR/study.csv` reproduces the study's fits, that a study killed
+// mid-run resumes without redoing finished runs and ends with the tables of an uninterrupted study, and
+// that bad study files exit with status 2 naming the field.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kTinyCase = R"([deck]
+name = "tiny"
+aperture_x_mm = 3.5
+aperture_y_mm = 3.5
+bar_x_mm = 3.0
+bar_y_mm = 3.0
+length_mm = 52
+width_mm = 13
+thickness_mm = 1.0
+incline_deg = 15
+[vibration]
+amplitude_mm = 1.0
+frequency_hz = 20
+angle_deg = 45
+[material]
+density_kg_m3 = 2500
+young_pa = 1e7
+poisson = 0.29
+sliding_friction = 0.3
+rolling_friction = 0.002
+damping_s = 5.85e-5
+[deck_contact]
+sliding_friction = 0.3
+rolling_friction = 0.002
+damping_s = 5.85e-5
+[feed]
+rate_kg_s = 0.004
+diameters_mm = [2.0, 3.0, 4.0]
+mass_fractions = [0.4, 0.3, 0.3]
+zone_length_mm = 15
+drop_height_mm = 8
+[run]
+end_time_s = 0.4
+steady_from_s = 0.1
+snapshot_every_s = 0.05
+checkpoint_every_s = 0.05
+seed = 7
+)";
+
+std::string slot_case() {
+  std::string s = kTinyCase;
+  auto put = [&](const std::string& from, const std::string& to) {
+    s.replace(s.find(from), from.size(), to);
+  };
+  put("name = \"tiny\"", "name = \"tiny-ay7\"");
+  put("aperture_y_mm = 3.5", "aperture_y_mm = 7");
+  put("bar_y_mm = 3.0", "bar_y_mm = 6.0");
+  put("length_mm = 52", "length_mm = 65");
+  return s;
+}
+
+const char* kStudy = R"([study]
+name = "tiny-study"
+concurrent_runs = 2
+threads_per_run = 1
+models = ["geometric-constant", "shape-constant"]
+
+[[runs]]
+case = "tiny.toml"
+seeds = [7, 8]
+
+[[runs]]
+case = "slot.toml"
+)";
+
+class Study : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("sift-study-" + std::to_string(getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "tiny.toml") << kTinyCase;
+    std::ofstream(dir_ / "slot.toml") << slot_case();
+    std::ofstream(dir_ / "study.toml") << kStudy;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  int sift(const std::string& args) {
+    const std::string cmd = std::string("cd '") + dir_.string() + "' && OMP_WAIT_POLICY=passive '" +
+                            SIFT_BINARY + "' " + args + " > out.txt 2> err.txt";
+    const int raw = std::system(cmd.c_str());
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+  std::string text(const std::string& name) const {
+    std::ifstream in(dir_ / name);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  nlohmann::json json(const std::string& name) const { return nlohmann::json::parse(text(name)); }
+  fs::path dir_;
+};
+
+TEST_F(Study, RunsAnalysesAndItsCsvReproducesTheFits) {
+  ASSERT_EQ(sift("study study.toml -o out --progress-every 1"), 0) << text("err.txt");
+  for (const char* f :
+       {"study.json", "study.csv", "report.html", "fits/summary.json", "fits/geometric-constant.json",
+        "fits/shape-constant.json", "summaries/tiny-seed7.json", "summaries/tiny-seed8.json",
+        "summaries/slot-seed7.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
+  const auto study = json("out/study.json");
+  ASSERT_EQ(study["runs"].size(), 3u);
+  ASSERT_EQ(study["seed_spread"].size(), 1u);  // the tiny case has two seeds
+  EXPECT_EQ(study["seed_spread"][0]["classes"].size(), 3u);
+  for (const auto& r : study["runs"]) {
+    EXPECT_TRUE(r["steady_window"].contains("outflow_to_feed"));
+    EXPECT_EQ(r["mass_balance_error_kg"].get<double>(), 0.0);
+  }
+  const auto summary = json("out/summaries/tiny-seed7.json");
+  EXPECT_TRUE(summary["classes"][0].contains("hazard"));
+  EXPECT_TRUE(summary["classes"][0].contains("p_dispersion"));
+  // The summaries are the study's record: with the run files gone (another machine), a second call
+  // redoes nothing and analyses the same numbers.
+  const std::string csv = text("out/study.csv");
+  for (const char* n : {"tiny-seed7", "tiny-seed8", "slot-seed7"})
+    fs::remove(dir_ / "out/runs" / (std::string(n) + ".h5"));
+  ASSERT_EQ(sift("study study.toml -o out"), 0) << text("err.txt");
+  EXPECT_EQ(text("err.txt").find("starting"), std::string::npos) << text("err.txt");
+  EXPECT_EQ(text("out/study.csv"), csv);
+  // The CSV holds the two fitted designs (first seeds); fitting it gives the study's parameters.
+  ASSERT_EQ(sift("fit out/study.csv --model shape-constant -o refit.json --json"), 0) << text("err.txt");
+  const auto refit = json("out.txt");
+  const auto fit = json("out/fits/shape-constant.json");
+  for (auto it = fit["parameters"].begin(); it != fit["parameters"].end(); ++it) {
+    const double a = it.value()["value"].get<double>();
+    const double b = refit["parameters"][it.key()]["value"].get<double>();
+    // The same data, the same optimiser and start: only the CSV's decimal rounding of counts (exact for
+    // whole counts) stands between them.
+    EXPECT_NEAR(b, a, 1e-6 * std::abs(a)) << it.key();
+  }
+}
+
+TEST_F(Study, KilledStudyResumesWithoutRedoingFinishedRuns) {
+  ASSERT_EQ(sift("study study.toml -o whole"), 0) << text("err.txt");
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    setpgid(0, 0);  // its own group, so that the kill reaches its runs as a terminal's ^C would
+    ASSERT_EQ(chdir(dir_.c_str()), 0);
+    setenv("OMP_WAIT_POLICY", "passive", 1);
+    const int fd = open("/dev/null", O_WRONLY);
+    dup2(fd, 2);
+    execl(SIFT_BINARY, SIFT_BINARY, "study", "study.toml", "-o", "cut", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  setpgid(child, child);
+  // Kill once the first run has finished and another has published a checkpoint.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+  auto ready = [&] {
+    int published = 0, finished = 0;
+    for (const char* n : {"tiny-seed7", "tiny-seed8", "slot-seed7"}) {
+      const fs::path h5 = dir_ / "cut/runs" / (std::string(n) + ".h5");
+      if (fs::exists(h5)) ++published;
+      if (fs::exists(h5) && !fs::exists(h5.string() + ".partial")) ++finished;
+    }
+    return finished >= 1 && published >= 2;
+  };
+  while (!ready() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(-child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  const bool killed = WIFSIGNALED(status);
+  ASSERT_EQ(sift("study study.toml -o cut"), 0) << text("err.txt");
+  const std::string log = text("err.txt");
+  if (killed) EXPECT_NE(log.find("finished before"), std::string::npos) << log;
+  // Same tables as the uninterrupted study (the per-class statistics; wall times differ).
+  for (const char* n : {"tiny-seed7", "tiny-seed8", "slot-seed7"}) {
+    auto a = json(std::string("whole/summaries/") + n + ".json");
+    auto b = json(std::string("cut/summaries/") + n + ".json");
+    EXPECT_EQ(a["classes"], b["classes"]) << n;
+  }
+  EXPECT_EQ(text("whole/study.csv"), text("cut/study.csv"));
+  if (!killed) GTEST_SKIP() << "the study finished before the kill";
+}
+
+TEST_F(Study, BadStudyFilesExitWithTwoNamingTheField) {
+  auto bad = [&](const std::string& body, const std::string& field) {
+    std::ofstream(dir_ / "bad.toml") << body;
+    EXPECT_EQ(sift("study bad.toml -o o"), 2) << body;
+    EXPECT_NE(text("err.txt").find(field), std::string::npos) << text("err.txt");
+  };
+  bad("[study]\nname = \"x\"\nthreads = 2\n[[runs]]\ncase = \"tiny.toml\"\n", "study.threads");
+  bad("[study]\nname = \"x\"\n", "[[runs]]");
+  bad("[study]\nname = \"x\"\n[[runs]]\ncase = \"nope.toml\"\n", "runs[0].case");
+  bad("[study]\nname = \"x\"\n[[runs]]\ncase = \"tiny.toml\"\nseeds = [1, -1]\n", "runs[0].seeds[1]");
+  bad("[study]\nname = \"x\"\n[[runs]]\ncase = \"tiny.toml\"\nseeds = [3, 3]\n", "runs[0].seeds");
+  bad("[study]\nname = \"x\"\nmodels = [\"no-such-model\"]\n[[runs]]\ncase = \"tiny.toml\"\n",
+      "no-such-model");
+  bad("[study]\n[[runs]]\ncase = \"tiny.toml\"\n", "study.name");
+  bad("[studdy]\nname = \"x\"\n", "studdy");
+  EXPECT_EQ(sift("study missing.toml -o o"), 2);
+}
+
+}  // namespace
