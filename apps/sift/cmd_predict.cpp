@@ -14,8 +14,10 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "sift/calibration/bands.hpp"
 #include "sift/calibration/efficiency_curve.hpp"
 #include "sift/calibration/fit_file.hpp"
+#include "sift/calibration/least_squares.hpp"
 #include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/measured_csv.hpp"
@@ -118,12 +120,15 @@ Sweep parse_vary(const std::string& spec) {
 struct Prediction {
   core::PassingResult passing;
   process_models::PartitionSummary summary;
+  calibration::PredictionBands bands;  // has_bands false: no covariance (a --model or --param prediction)
 };
 
-Prediction predict(const process_models::ModelEntry& m, const std::vector<double>& theta, const core::Case& c,
+Prediction predict(const process_models::ModelEntry& m, const std::vector<double>& theta,
+                   const calibration::ParameterCovariance& cov, const core::Case& c,
                    const core::ScreenDesign& design) {
   Prediction p;
-  p.passing = m.predict(design, c.feed, theta, c.run.segments);
+  p.bands = calibration::predict_with_bands(m, theta, cov, design, c.feed, c.run.segments);
+  p.passing = p.bands.prediction;
   const auto d = c.feed.diameters();
   const auto e = p.passing.partition_to_oversize();
   p.summary = process_models::summarize_partition(d, e);
@@ -136,19 +141,45 @@ json number(double x) {
 
 json result_json(const Prediction& p) {
   json classes = json::array();
-  for (const auto& c : p.passing.classes) {
-    classes.push_back({{"diameter_mm", to_mm(c.diameter)},
-                       {"percent_passing", 100.0 * c.fraction_passing},
-                       {"along_deck_fraction", c.along_deck_fraction}});
+  const bool bands = p.bands.has_bands;
+  for (std::size_t k = 0; k < p.passing.classes.size(); ++k) {
+    const auto& c = p.passing.classes[k];
+    json cj = {{"diameter_mm", to_mm(c.diameter)},
+               {"percent_passing", 100.0 * c.fraction_passing},
+               {"along_deck_fraction", c.along_deck_fraction}};
+    if (bands) {
+      const auto& b = p.bands.classes[k];
+      cj["percent_passing_ci_low"] = number(100.0 * b.passing.low);
+      cj["percent_passing_ci_high"] = number(100.0 * b.passing.high);
+      json lo = json::array(), hi = json::array();
+      for (const auto& s : b.along_deck) {
+        lo.push_back(number(s.low));
+        hi.push_back(number(s.high));
+      }
+      cj["along_deck_fraction_ci_low"] = lo;
+      cj["along_deck_fraction_ci_high"] = hi;
+    }
+    classes.push_back(std::move(cj));
   }
   const auto& s = p.summary;
-  return {{"classes", classes},
-          {"d50_mm", number(to_mm(s.d50))},
-          {"d25_mm", number(to_mm(s.d25))},
-          {"d75_mm", number(to_mm(s.d75))},
-          {"ep_mm", number(to_mm(s.ep))},
-          {"imperfection", number(s.imperfection)},
-          {"sharpness", number(s.sharpness)}};
+  json out = {{"classes", classes},
+              {"d50_mm", number(to_mm(s.d50))},
+              {"d25_mm", number(to_mm(s.d25))},
+              {"d75_mm", number(to_mm(s.d75))},
+              {"ep_mm", number(to_mm(s.ep))},
+              {"imperfection", number(s.imperfection)},
+              {"sharpness", number(s.sharpness)}};
+  out["intervals"] = bands;
+  if (bands) {
+    const auto& b = p.bands;
+    out["d50_mm_ci_low"] = number(to_mm(b.d50.low));
+    out["d50_mm_ci_high"] = number(to_mm(b.d50.high));
+    out["ep_mm_ci_low"] = number(to_mm(b.ep.low));
+    out["ep_mm_ci_high"] = number(to_mm(b.ep.high));
+    out["imperfection_ci_low"] = number(b.imperfection.low);
+    out["imperfection_ci_high"] = number(b.imperfection.high);
+  }
+  return out;
 }
 
 json curves_json(const Prediction& p) {
@@ -182,11 +213,16 @@ std::string fmt(double x, const char* spec = "%.4g") {
 }
 
 void print_prediction(const Prediction& p) {
-  std::printf("%10s %10s   along the deck (passed fraction of the class per segment, feed end first)\n",
-              "d_mm", "%passing");
-  for (const auto& c : p.passing.classes) {
-    std::printf("%10s %10s  ", fmt(to_mm(c.diameter)).c_str(),
-                fmt(100.0 * c.fraction_passing, "%.2f").c_str());
+  const bool bands = p.bands.has_bands;
+  std::printf("%10s %10s %17s   along the deck (passed fraction of the class per segment, feed end first)\n",
+              "d_mm", "%passing", bands ? "95% interval" : "");
+  for (std::size_t k = 0; k < p.passing.classes.size(); ++k) {
+    const auto& c = p.passing.classes[k];
+    const std::string ci = bands ? "[" + fmt(100.0 * p.bands.classes[k].passing.low, "%.2f") + ", " +
+                                       fmt(100.0 * p.bands.classes[k].passing.high, "%.2f") + "]"
+                                 : "";
+    std::printf("%10s %10s %17s  ", fmt(to_mm(c.diameter)).c_str(),
+                fmt(100.0 * c.fraction_passing, "%.2f").c_str(), ci.c_str());
     for (double f : c.along_deck_fraction) std::printf(" %.4f", f);
     std::printf("\n");
   }
@@ -194,12 +230,18 @@ void print_prediction(const Prediction& p) {
   std::printf("partition to oversize: d50 %s mm, d25 %s mm, d75 %s mm, Ep %s mm, imperfection %s\n",
               fmt(to_mm(s.d50)).c_str(), fmt(to_mm(s.d25)).c_str(), fmt(to_mm(s.d75)).c_str(),
               fmt(to_mm(s.ep)).c_str(), fmt(s.imperfection).c_str());
+  if (bands)
+    std::printf("95%% intervals: d50 [%s, %s] mm, Ep [%s, %s] mm, imperfection [%s, %s]\n",
+                fmt(to_mm(p.bands.d50.low)).c_str(), fmt(to_mm(p.bands.d50.high)).c_str(),
+                fmt(to_mm(p.bands.ep.low)).c_str(), fmt(to_mm(p.bands.ep.high)).c_str(),
+                fmt(p.bands.imperfection.low).c_str(), fmt(p.bands.imperfection.high).c_str());
 }
 
 void run_predict(const PredictOptions& o) {
   std::string case_path;
   process_models::ModelEntry model;
   std::vector<double> theta;
+  calibration::ParameterCovariance cov;  // empty: no intervals
   if (!o.model.empty()) {
     if (o.files.size() != 1)
       throw core::InputError("DESIGN.toml", std::to_string(o.files.size()) + " files",
@@ -215,6 +257,18 @@ void run_predict(const PredictOptions& o) {
     model = process_models::find_model(fitted.model);
     theta = calibration::parameter_vector(model, fitted, o.files[0]);
     case_path = o.files[1];
+    // The fit's covariance, in the model's parameter order (fits written before intervals have none).
+    const std::size_t k = model.parameters.size();
+    if (fitted.working_covariance.size() == k * k && fitted.dof > 0) {
+      std::vector<std::size_t> at(k);
+      for (std::size_t a = 0; a < k; ++a)
+        at[a] = model.parameter_index(fitted.covariance_names.at(a), o.files[0] + ": covariance.names");
+      cov.working.assign(k * k, 0.0);
+      for (std::size_t a = 0; a < k; ++a)
+        for (std::size_t b = 0; b < k; ++b)
+          cov.working[at[a] * k + at[b]] = fitted.working_covariance[a * k + b];
+      cov.t = calibration::t_multiplier(fitted.confidence, fitted.dof);
+    }
   }
   for (const auto& p : o.params) {
     const auto eq = p.find('=');
@@ -222,6 +276,8 @@ void run_predict(const PredictOptions& o) {
     const std::size_t k = model.parameter_index(p.substr(0, eq), "--param");
     theta[k] = parse_number(p.substr(eq + 1), "--param " + p.substr(0, eq), "a number");
   }
+  // A parameter set by hand is not the fitted one: the fit's covariance says nothing about it.
+  if (!o.params.empty()) cov.working.clear();
   process_models::check_parameters(model.parameters, theta);
   const core::Case c = core::load_case(case_path);
   json params = json::object();
@@ -242,7 +298,7 @@ void run_predict(const PredictOptions& o) {
   };
 
   if (o.vary.empty()) {
-    const auto p = predict(model, theta, c, named);
+    const auto p = predict(model, theta, cov, c, named);
     if (!o.csv.empty()) write_csv({core::measured_from_prediction(p.passing, c.feed, o.csv_fed)});
     if (o.json) {
       json j = result_json(p);
@@ -267,7 +323,8 @@ void run_predict(const PredictOptions& o) {
     for (double v : sweep.values) {
       sweep.key.set(d, v);
       d.name = named.name + "@" + sweep.key.name + "=" + fmt(v, "%.10g");
-      rows.push_back(core::measured_from_prediction(predict(model, theta, c, d).passing, c.feed, o.csv_fed));
+      rows.push_back(
+          core::measured_from_prediction(predict(model, theta, cov, c, d).passing, c.feed, o.csv_fed));
     }
     write_csv(rows);
   }
@@ -276,7 +333,7 @@ void run_predict(const PredictOptions& o) {
     core::ScreenDesign d = c.design;
     for (double v : sweep.values) {
       sweep.key.set(d, v);
-      json r = result_json(predict(model, theta, c, d));
+      json r = result_json(predict(model, theta, cov, c, d));
       r["value"] = v;
       list.push_back(std::move(r));
     }
@@ -293,7 +350,7 @@ void run_predict(const PredictOptions& o) {
   core::ScreenDesign d = c.design;
   for (double v : sweep.values) {
     sweep.key.set(d, v);
-    const auto p = predict(model, theta, c, d);
+    const auto p = predict(model, theta, cov, c, d);
     std::printf("%14s %9s %9s %12s", fmt(v, "%.6g").c_str(), fmt(to_mm(p.summary.d50)).c_str(),
                 fmt(to_mm(p.summary.ep)).c_str(), fmt(p.summary.imperfection).c_str());
     for (const auto& cl : p.passing.classes)

@@ -132,6 +132,21 @@ TEST_F(Study, RunsAnalysesAndItsCsvReproducesTheFits) {
   const auto summary = json("out/summaries/tiny-seed7.json");
   EXPECT_TRUE(summary["classes"][0].contains("hazard"));
   EXPECT_TRUE(summary["classes"][0].contains("p_dispersion"));
+  // A prediction from the study's fit carries 95 % intervals (calibration/bands.hpp; coverage is tested
+  // in tests/calibration/test_bands.cpp): every class's and the partition's.
+  ASSERT_EQ(sift("predict out/fits/shape-constant.json slot.toml --json"), 0) << text("err.txt");
+  const auto pred = json("out.txt");
+  EXPECT_TRUE(pred["intervals"].get<bool>());
+  for (const auto& c : pred["classes"]) {
+    ASSERT_TRUE(c.contains("percent_passing_ci_low"));
+    EXPECT_LE(c["percent_passing_ci_low"].get<double>(), c["percent_passing"].get<double>() + 1e-9);
+    EXPECT_GE(c["percent_passing_ci_high"].get<double>(), c["percent_passing"].get<double>() - 1e-9);
+    EXPECT_EQ(c["along_deck_fraction_ci_low"].size(), c["along_deck_fraction"].size());
+  }
+  EXPECT_TRUE(pred.contains("d50_mm_ci_low"));
+  // Parameters set by hand have no covariance: no intervals.
+  ASSERT_EQ(sift("predict --model geometric-constant slot.toml --json"), 0);
+  EXPECT_FALSE(json("out.txt")["intervals"].get<bool>());
   // The summaries are the study's record: with the run files gone (another machine), a second call
   // redoes nothing and analyses the same numbers.
   const std::string csv = text("out/study.csv");
