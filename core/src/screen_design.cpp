@@ -2,14 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace sift::core {
-
-double ScreenDesign::throw_number(double gravity) const {
-  const double omega = 2.0 * std::numbers::pi * frequency_hz;
-  return amplitude * omega * omega / gravity;
-}
 
 double bar_for_open_area(double aperture_changed, double other_pitch, double other_aperture,
                          double open_area) {

@@ -32,7 +32,7 @@ void AttemptTracker::observe(double time, std::uint64_t id, std::int32_t size_cl
     if (lowest <= 0.0) open(s, time, id, size_class, x, v, hole);
     return;
   }
-  if (lowest > gap_fraction_ * 2.0 * radius) {  // separated from the deck: a failed attempt
+  if (lowest > gap(radius)) {  // separated from the deck: a failed attempt
     s.current.outcome = core::AttemptOutcome::kFailure;
     done.push_back(s.current);
     s.open = 0;

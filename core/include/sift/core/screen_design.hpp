@@ -25,8 +25,6 @@ struct ScreenDesign {
   /// a_x a_y / ((a_x + b_x)(a_y + b_y)).
   double open_area() const { return aperture_x * aperture_y / (pitch_x() * pitch_y()); }
   double shape_ratio() const { return aperture_y / aperture_x; }
-  /// Machine acceleration ratio A (2 pi f)^2 / g.
-  double throw_number(double gravity = 9.81) const;
 };
 
 /// The bar that keeps a given open area when one aperture side changes (the reference paper's

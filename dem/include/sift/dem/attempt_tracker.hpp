@@ -24,6 +24,10 @@ class AttemptTracker {
   /// gap_fraction: the separation gap as a fraction of the particle diameter.
   explicit AttemptTracker(double gap_fraction = 0.1) : gap_fraction_(gap_fraction) {}
 
+  /// The separation gap for a sphere of `radius`: an attempt is open while the lowest point is within it
+  /// of the top plane. The one definition the screen's bookkeeping and the probe use.
+  double gap(double radius) const { return gap_fraction_ * 2.0 * radius; }
+
   /// Observes one particle after a step. x: centre in the deck frame (top face z = 0); v: velocity
   /// relative to the deck; hole: the hole whose column contains the centre (-1 over solid plate).
   /// Attempts that end are appended to `done`.
