@@ -22,7 +22,7 @@ double binomial_sigma(double mu, double n, double dispersion = 1.0) {
   return std::sqrt(std::max(1.0, dispersion) * p * (1.0 - p) / n);
 }
 
-enum class Kind { kOverall, kSegment, kAttempt };
+enum class Kind { kOverall, kSegment, kAttempt, kProbe };
 
 struct Observation {
   std::size_t design;
@@ -66,6 +66,14 @@ struct Problem {
           }
         }
       }
+      // Probe points always enter: they are what a probe result is given for.
+      for (std::size_t q = 0; q < dd.probe.size(); ++q) {
+        const auto& a = dd.probe[q];
+        if (!(a.attempts > 0)) continue;
+        const double f = a.passes / a.attempts;
+        obs.push_back({j, Kind::kProbe, q, 0, f, a.attempts, a.dispersion,
+                       binomial_sigma(f, a.attempts, a.dispersion)});
+      }
       if (terms.p_attempt) {
         for (const auto& a : dd.attempts) {
           if (!(a.attempts > 0)) continue;
@@ -83,9 +91,11 @@ struct Problem {
     std::size_t next = 0;
     for (std::size_t j = 0; j < designs.size(); ++j) {
       const DesignData& dd = *designs[j];
-      // Observations are grouped by design, so one prediction serves all of a design's residuals.
+      // Observations are grouped by design, so one prediction serves all of a design's residuals (a
+      // probe-only design needs none).
       if (next >= obs.size() || obs[next].design != j) continue;
-      const auto pred = model.predict(dd.design, dd.feed, theta, dd.segments);
+      const auto pred = dd.observed.classes.empty() ? core::PassingResult{}
+                                                    : model.predict(dd.design, dd.feed, theta, dd.segments);
       for (; next < obs.size() && obs[next].design == j; ++next) {
         const auto& o = obs[next];
         switch (o.kind) {
@@ -97,6 +107,9 @@ struct Problem {
             break;
           case Kind::kAttempt:
             v[next] = model.probability(dd.design, dd.feed.classes[o.cls].diameter, theta);
+            break;
+          case Kind::kProbe:
+            v[next] = model.single_particle(dd.design, dd.probe[o.cls].diameter, theta);
             break;
         }
       }
@@ -173,6 +186,10 @@ std::vector<ClassComparison> compare(const ModelEntry& model, std::span<const do
 
 FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data, const FitOptions& options) {
   if (data.empty()) throw core::InputError("inputs", "(none)", "at least one run file or CSV design");
+  for (const auto& d : data)
+    if (!d.probe.empty() && !model.single_particle)
+      throw core::InputError("probe data (" + d.source + ")", model.name,
+                             "a model with a probability per attempt (not kinetic)");
   if (options.terms.p_attempt && !model.probability)
     throw core::InputError("--p-attempt", model.name, "a model with a probability per attempt (not kinetic)");
   if (!options.terms.overall && !options.terms.along_deck && !options.terms.p_attempt)
@@ -249,6 +266,7 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
     SolverOptions local = options.solver;
     local.global = GlobalAlgorithm::kNone;
     for (std::size_t hold = 0; hold < data.size(); ++hold) {
+      if (data[hold].observed.classes.empty()) continue;  // probe-only: no passing to predict
       std::vector<const DesignData*> rest;
       for (std::size_t j = 0; j < data.size(); ++j)
         if (j != hold) rest.push_back(&data[j]);

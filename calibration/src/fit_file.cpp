@@ -106,6 +106,15 @@ json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data) {
                {"segments", d.segments},
                {"classes", classes}};
     if (k < fit.fitted.size()) dj["fitted_per_class"] = per_class(fit.fitted[k]);
+    if (!d.probe.empty()) {
+      json probe = json::array();
+      for (const auto& a : d.probe)
+        probe.push_back({{"diameter_mm", to_mm(a.diameter)},
+                         {"attempts", a.attempts},
+                         {"passes", a.passes},
+                         {"dispersion", a.dispersion}});
+      dj["probe"] = probe;
+    }
     designs.push_back(dj);
   }
   j["data"] = designs;

@@ -1,8 +1,11 @@
 // Kept apart from data_set.cpp: this is the only object that needs core::read_run (and so HDF5), and a
 // static library pulls it into a program only when the program loads run files.
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "sift/calibration/data_set.hpp"
+#include "sift/core/errors.hpp"
 #include "sift/core/run_file.hpp"
 
 namespace sift::calibration {
@@ -30,6 +33,12 @@ std::vector<DesignData> load_inputs(const std::vector<std::string>& paths) {
     if (ext == ".csv" || ext == ".CSV") {
       auto part = load_csv(path);
       out.insert(out.end(), part.begin(), part.end());
+    } else if (ext == ".json" || ext == ".JSON") {
+      std::ifstream in(path, std::ios::binary);
+      if (!in) throw core::InputError("input", path, "a readable passage probe result (sift passage --json)");
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      out.push_back(from_passage_json(ss.str(), path));
     } else {
       out.push_back(from_run(core::read_run(path), path));
     }

@@ -8,12 +8,13 @@ namespace {
 
 template <class Model>
 ModelEntry whiten_white_entry(std::string description) {
-  return {Model::name(), std::move(description), Model::parameters(), &Model::predict, &Model::probability};
+  return {Model::name(),   std::move(description), Model::parameters(),
+          &Model::predict, &Model::probability,    &Model::single_particle_probability};
 }
 
 template <class Model>
 ModelEntry kinetic_entry(std::string description) {
-  return {Model::name(), std::move(description), Model::parameters(), &Model::predict, nullptr};
+  return {Model::name(), std::move(description), Model::parameters(), &Model::predict, nullptr, nullptr};
 }
 
 }  // namespace
@@ -37,6 +38,8 @@ std::vector<ModelEntry> model_registry() {
   using WwAngDepth = WhitenWhite<ApproachAngleProbability, DepthAttempts>;
   using WwShpConst = WhitenWhite<ShapeProbability, ConstantAttempts>;
   using WwShpDepth = WhitenWhite<ShapeProbability, DepthAttempts>;
+  using WwBedConst = WhitenWhite<BedDiscrepancy<ShapeProbability>, ConstantAttempts>;
+  using WwBedDepth = WhitenWhite<BedDiscrepancy<ShapeProbability>, DepthAttempts>;
   const std::string ww = "Whiten & White: P = 1 - (1 - p)^n; ";
   return {
       whiten_white_entry<WwGeoConst>(ww + "geometric (Gaudin) p, constant attempts per metre"),
@@ -50,6 +53,10 @@ std::vector<ModelEntry> model_registry() {
                                           "attempts"),
       whiten_white_entry<WwShpDepth>(ww + "exponent depending on a_y/a_x (orientation to the flow), depth "
                                           "attempts"),
+      whiten_white_entry<WwBedConst>(ww + "shape law of single particles (probe) times a bed ratio smooth in "
+                                          "d/a (DEM), constant attempts"),
+      whiten_white_entry<WwBedDepth>(ww + "shape law of single particles (probe) times a bed ratio smooth in "
+                                          "d/a (DEM), depth attempts"),
       kinetic_entry<FerraraPreti>("Ferrara-Preti first-order kinetics, crowded and separated bed regimes"),
       kinetic_entry<SubasingheKelly>("Subasinghe-Kelly: stratification through the bed, then passage"),
   };

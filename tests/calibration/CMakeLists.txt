@@ -11,3 +11,4 @@ target_compile_definitions(test_csv_round_trip PRIVATE SIFT_BINARY="$<TARGET_FIL
                                                        SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_csv_round_trip sift)
 sift_add_test(test_bands test_bands.cpp LIBS sift_calibration LABELS unit)
+sift_add_test(test_multifidelity test_multifidelity.cpp LIBS sift_calibration LABELS unit)

@@ -32,13 +32,23 @@ struct DesignData {
   int segments = 1;              // deck segments of the along-deck observation and of the predictions
   core::PassingResult observed;  // with counts; along_deck_fraction empty when not observed
   std::vector<AttemptPoint> attempts;
+  /// Single-particle p per attempt from the passage probe (`sift passage --json`) on this design: what
+  /// the model's single-particle law is fitted to (docs/models.md, "Multi-fidelity calibration"). A
+  /// probe-only design has no `observed` classes.
+  std::vector<AttemptPoint> probe;
 };
+
+/// The designs of a `sift passage --json` document: one per document, named after the case's deck with
+/// " (probe)", with one probe point per diameter (attempts and passes summed from its life table, the
+/// dispersion as printed). `origin` names the file in errors.
+DesignData from_passage_json(const std::string& text, const std::string& origin);
 
 DesignData from_measured(const core::MeasuredDesign& m, const std::string& source);
 DesignData from_run(const core::RunData& run, const std::string& source);
 
-/// Load every input: *.csv through core::read_measured_csv (several designs per file), anything else as a
-/// run file through core::read_run. Throws core::InputError for unreadable or malformed inputs.
+/// Load every input: *.csv through core::read_measured_csv (several designs per file), *.json as passage
+/// probe results (from_passage_json), anything else as a run file through core::read_run. Throws
+/// core::InputError for unreadable or malformed inputs.
 std::vector<DesignData> load_inputs(const std::vector<std::string>& paths);
 
 /// Only CSV inputs (no HDF5 needed): what tests and lab-only tools use.

@@ -54,6 +54,7 @@ struct ApproachAngleProbability {
 /// (a particle sliding along Y spends longer over the hole) and slots across the flow (r < 1) less.
 struct ShapeProbability {
   static constexpr std::string_view kName = "shape";
+  static constexpr std::string_view kBedName = "bed-shape";  // with a bed discrepancy (bed_discrepancy.hpp)
   static constexpr std::size_t kParameterCount = 2;
   static std::vector<ParameterDescriptor> parameters();
   static double probability(const core::ScreenDesign& s, double d, std::span<const double> params);

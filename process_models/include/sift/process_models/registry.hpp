@@ -1,7 +1,8 @@
 #pragma once
 // The list of models the command line knows, built on demand (no global state). Names are systematic:
 //   <probability law>-<attempts law> for the Whiten & White structure, probability laws
-//     geometric | exponent | approach-angle | shape, attempts laws constant | depth
+//     geometric | exponent | approach-angle | shape | bed-shape (the shape law fixed by probe data times
+//     a bed discrepancy fixed by DEM passings), attempts laws constant | depth
 //     (e.g. geometric-constant, shape-depth);
 //   ferrara-preti and subasinghe-kelly for the kinetic models.
 #include <span>
@@ -26,6 +27,9 @@ struct ModelEntry {
   std::vector<ParameterDescriptor> parameters;
   PredictFn predict = nullptr;
   ProbabilityFn probability = nullptr;  // p per attempt from the same parameters; null for kinetic models
+  /// p per attempt of one sphere alone on the deck (what `sift passage` measures); for most laws the same
+  /// as `probability`, for the bed-* laws the law without its bed discrepancy. Null for kinetic models.
+  ProbabilityFn single_particle = nullptr;
 
   std::vector<double> defaults() const { return default_values(parameters); }
   /// Index of a parameter by name; throws core::InputError naming `field` when there is none.

@@ -18,6 +18,7 @@
 #include "sift/core/passing_result.hpp"
 #include "sift/core/screen_design.hpp"
 #include "sift/process_models/attempts.hpp"
+#include "sift/process_models/bed_discrepancy.hpp"
 #include "sift/process_models/parameter.hpp"
 #include "sift/process_models/probability.hpp"
 
@@ -51,6 +52,15 @@ struct WhitenWhite {
   }
   static double probability(const core::ScreenDesign& s, double d, std::span<const double> params) {
     return Probability::probability(s, d, params.first(Probability::kParameterCount));
+  }
+  /// p per attempt of one sphere alone (the passage probe): the law's single-particle form where it
+  /// has one (a bed discrepancy), else the same as probability().
+  static double single_particle_probability(const core::ScreenDesign& s, double d,
+                                            std::span<const double> params) {
+    if constexpr (requires { Probability::single_particle(s, d, params); })
+      return Probability::single_particle(s, d, params.first(Probability::kParameterCount));
+    else
+      return probability(s, d, params);
   }
   static core::PassingResult predict(const core::ScreenDesign& design, const core::Feed& feed,
                                      std::span<const double> params, int segments) {
