@@ -62,6 +62,13 @@ void Engine::remove(std::size_t i) {
 }
 
 void Engine::rebuild() {
+  if (config_.skip_pairs) {  // no list: only reclaim the dead slots, in place and in order
+    particles_.compact(dead_);
+    dead_.assign(particles_.size(), 0);
+    dead_count_ = 0;
+    dirty_ = false;
+    return;
+  }
   const std::size_t n = particles_.size();
   const std::size_t live = n - dead_count_;
   list_.spatial_order(particles_, dead_, config_.box, config_.skin, order_);
@@ -112,7 +119,7 @@ void Engine::kick(std::size_t lo, std::size_t hi, double h) {
 }
 
 void Engine::step() {
-  if (dirty_ || list_.offsets().empty()) rebuild();
+  if (dirty_ || (!config_.skip_pairs && list_.offsets().empty())) rebuild();
   if (!forces_valid_) {
     for (auto& l : particles_.load) l.clear();
     compute_forces();
@@ -126,9 +133,7 @@ void Engine::step() {
   const double first = synced_ ? 0.5 * dt : dt;
   int stale = 0;
   double max_v2 = 0;
-#pragma omp parallel num_threads(threads_) reduction(| : stale) reduction(max : max_v2)
-  {
-    const int t = thread_id();
+  auto drift = [&](int t, int& stale_out, double& max_v2_out) {
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
     const Vec3 g = config_.gravity;
     const Periodicity box = config_.box;
@@ -139,8 +144,10 @@ void Engine::step() {
     const double* __restrict inv_mass = particles_.inv_mass.data();
     const double* __restrict inv_inertia = particles_.inv_inertia.data();
     const std::uint8_t* __restrict dead = dead_.data();
+    int st = 0;
+    double mv = 0;
     // Without branches: a dead sphere has no velocity, spin or load, and is kicked by 0.
-#pragma omp simd reduction(| : stale) reduction(max : max_v2)
+#pragma omp simd reduction(| : st) reduction(max : mv)
     for (std::size_t i = lo; i < hi; ++i) {
       const bool live = dead[i] == 0;
       const double h = live ? first : 0.0;
@@ -153,9 +160,19 @@ void Engine::step() {
       Vec3 xi = x[i] + dt * vi;
       box.wrap_position(xi);
       x[i] = xi;
-      stale |= (live && list_.moved_too_far(i, xi, box)) ? 1 : 0;
-      max_v2 = std::max(max_v2, norm2(vi));
+      st |= (live && list_.moved_too_far(i, xi, box)) ? 1 : 0;
+      mv = std::max(mv, norm2(vi));
     }
+    stale_out |= st;
+    max_v2_out = std::max(max_v2_out, mv);
+  };
+  // One thread runs the pass itself: a parallel region costs microseconds to open, which is the whole
+  // step of a small engine (the passage probe runs many, one per thread). The same code either way.
+  if (threads_ == 1) {
+    drift(0, stale, max_v2);
+  } else {
+#pragma omp parallel num_threads(threads_) reduction(| : stale) reduction(max : max_v2)
+    drift(thread_id(), stale, max_v2);
   }
   synced_ = false;
   time_ += dt;
@@ -164,16 +181,20 @@ void Engine::step() {
   // all, plus what rounding of the positions can add (an ulp of a coordinate of up to ~20 m per step).
   max_speed_ = std::sqrt(max_v2);
   drift_since_prune_ += max_speed_ * dt + 4e-15;
-  if (stale || dirty_) rebuild();
+  if ((stale && !config_.skip_pairs) || dirty_) rebuild();  // without a list nothing goes stale
   compute_forces();
 }
 
 void Engine::synchronize() {
   if (synced_ || !forces_valid_) return;
+  if (threads_ == 1) {
+    kick(0, particles_.size(), 0.5 * config_.time_step);
+  } else {
 #pragma omp parallel num_threads(threads_)
-  {
-    const int t = thread_id();
-    kick(range_begin(t), range_begin(t + 1), 0.5 * config_.time_step);
+    {
+      const int t = thread_id();
+      kick(range_begin(t), range_begin(t + 1), 0.5 * config_.time_step);
+    }
   }
   synced_ = true;
 }
@@ -198,14 +219,21 @@ void Engine::compute_forces_with(const D& deck) {
                                    1e-3 * config_.skin, config_.skin)
                       : 0.0;
   const double inner_skin = inner_skin_;
-#pragma omp parallel num_threads(threads_) reduction(+ : pair_contacts, deck_contacts) reduction(|| : wrong_team)
-  {
-    const int t = thread_id();
-    wrong_team = thread_count() != threads_;
+  if (threads_ == 1) {  // without a parallel region, as in step()
     StepCounts c;
-    force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, c, prune ? inner_skin : -1.0);
-    pair_contacts += c.pair_contacts;
-    deck_contacts += c.deck_contacts;
+    force_pass(scratch_[0], 0, particles_.size(), deck, c, prune ? inner_skin : -1.0);
+    pair_contacts = c.pair_contacts;
+    deck_contacts = c.deck_contacts;
+  } else {
+#pragma omp parallel num_threads(threads_) reduction(+ : pair_contacts, deck_contacts) reduction(|| : wrong_team)
+    {
+      const int t = thread_id();
+      wrong_team = thread_count() != threads_;
+      StepCounts c;
+      force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, c, prune ? inner_skin : -1.0);
+      pair_contacts += c.pair_contacts;
+      deck_contacts += c.deck_contacts;
+    }
   }
   if (wrong_team) throw core::RuntimeFailure("OpenMP gave a different thread count than requested");
   for (const ThreadScratch& s : scratch_)
@@ -242,8 +270,9 @@ void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const 
   std::fill(s.ghosts.load.begin(), s.ghosts.load.end(), Load{});  // own slots were cleared by the kick
 
   const bool full = prune_skin >= 0.0;
-  const std::uint32_t first_entry = offsets[lo];
-  const std::size_t candidates = full ? offsets[hi] - first_entry : s.pruned.size();
+  const bool pairs = !config_.skip_pairs;  // without a list there are no candidates (and no offsets)
+  const std::uint32_t first_entry = pairs ? offsets[lo] : 0;
+  const std::size_t candidates = !pairs ? 0 : full ? offsets[hi] - first_entry : s.pruned.size();
   if (full) s.pruned.clear();
   CandidateChunk& ch = s.chunk;
   PairQueue& q = s.pairs;

@@ -208,17 +208,6 @@ void NeighborList::restore_pairs(std::span<const TouchingPair> pairs,
   }
 }
 
-bool NeighborList::stale(const Particles& p, std::span<const std::uint8_t> dead,
-                         const Periodicity& box) const {
-  if (x_build_.size() != p.size()) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!dead.empty() && dead[i]) continue;
-    if (norm2(box.wrap(p.x[i] - x_build_[i])) > limit2) return true;
-  }
-  return false;
-}
-
 std::size_t NeighborList::memory_bytes() const {
   return offsets_.capacity() * sizeof(std::uint32_t) +
          (neighbor_.capacity() + owner_.capacity()) * sizeof(std::uint32_t) +

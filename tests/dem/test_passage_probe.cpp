@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
@@ -114,6 +115,10 @@ TEST(PassageProbe, SpheresLargerThanTheApertureNeverPass) {
   }
 }
 
+bool same_or_nan(double a, double b) {
+  return a == b || (std::isnan(a) && std::isnan(b));
+}
+
 void expect_same(const PassageResult& a, const PassageResult& b) {
   EXPECT_EQ(a.passed, b.passed);
   EXPECT_EQ(a.passed_first_attempt, b.passed_first_attempt);
@@ -122,24 +127,32 @@ void expect_same(const PassageResult& a, const PassageResult& b) {
   EXPECT_EQ(a.unresolved, b.unresolved);
   EXPECT_EQ(a.p_first_attempt, b.p_first_attempt);
   EXPECT_EQ(a.p_no_contact, b.p_no_contact);
-  EXPECT_TRUE(a.mean_attempts_to_pass == b.mean_attempts_to_pass ||
-              (std::isnan(a.mean_attempts_to_pass) && std::isnan(b.mean_attempts_to_pass)));
+  EXPECT_TRUE(same_or_nan(a.mean_attempts_to_pass, b.mean_attempts_to_pass));
+  EXPECT_EQ(a.attempts, b.attempts);
+  EXPECT_TRUE(same_or_nan(a.p_per_attempt, b.p_per_attempt));
+  EXPECT_EQ(a.p_per_attempt_ci_low, b.p_per_attempt_ci_low);
+  EXPECT_EQ(a.p_per_attempt_ci_high, b.p_per_attempt_ci_high);
+  EXPECT_TRUE(same_or_nan(a.attempts_per_m, b.attempts_per_m));
+  EXPECT_EQ(a.hazard.size(), b.hazard.size());
   ASSERT_EQ(a.trials_detail.size(), b.trials_detail.size());
   for (std::size_t k = 0; k < a.trials_detail.size(); ++k) {
     const PassageTrial &s = a.trials_detail[k], &t = b.trials_detail[k];
     EXPECT_EQ(s.x, t.x);
     EXPECT_EQ(s.y, t.y);
     EXPECT_EQ(s.release_time_s, t.release_time_s);
-    EXPECT_EQ(s.outcome, t.outcome);
-    EXPECT_EQ(s.attempts, t.attempts);
-    EXPECT_EQ(s.touched_deck, t.touched_deck);
+    EXPECT_EQ(s.outcome, t.outcome) << "trial " << k;
+    EXPECT_EQ(s.stop, t.stop) << "trial " << k;
+    EXPECT_EQ(s.attempts, t.attempts) << "trial " << k;
+    EXPECT_EQ(s.closed_attempts, t.closed_attempts) << "trial " << k;
+    EXPECT_EQ(s.touched_deck, t.touched_deck) << "trial " << k;
+    EXPECT_EQ(s.end_time_s, t.end_time_s) << "trial " << k;
+    EXPECT_EQ(s.end_y, t.end_y) << "trial " << k;
   }
 }
 
-// The case approach on the vibrating deck: the same seed gives the same numbers, trial by trial, and so
-// does another thread count (the pair law is identically zero, so a sphere's motion does not depend on
-// which others share the engine or how the slots are split). Another seed gives other trials.
-TEST(PassageProbe, ReproducibleForASeedAndIndependentOfThreads) {
+// The case approach on the vibrating deck: the same seed gives the same numbers, trial by trial. Another
+// seed gives other trials.
+TEST(PassageProbe, ReproducibleForASeed) {
   const Case c = base_case();
   PassageProbeOptions o;
   o.trials = 120;
@@ -170,14 +183,131 @@ TEST(PassageProbe, ReproducibleForASeedAndIndependentOfThreads) {
   o.seed = 43;
   const PassageResult other = run_passage_probe(c, 2.0 * kMm, o);
   EXPECT_NE(other.trials_detail[0].x, a.trials_detail[0].x);
+}
 
-  // Two threads: kept short (40 trials, 60 ms each), as an oversubscribed test machine makes OpenMP slow.
-  o.seed = 42;
-  o.trials = 40;
-  o.max_time_s = 0.06;
-  const PassageResult one = run_passage_probe(c, 2.0 * kMm, o);
-  o.threads = 2;
-  expect_same(one, run_passage_probe(c, 2.0 * kMm, o));
+// Trials run in fixed groups of 256, one engine each, spread over the threads: 1, 2 and 3 threads give the
+// same trials bit for bit, on the vibrating deck with the case approach and on the static deck with
+// vertical drops. 600 trials make three groups (kept short: 60 ms each, as an oversubscribed test machine
+// makes threads slow).
+TEST(PassageProbe, ResultsDoNotDependOnTheThreadCount) {
+  const Case c = base_case();
+  for (bool fixed : {false, true}) {
+    PassageProbeOptions o = fixed ? static_vertical(600) : PassageProbeOptions{};
+    o.trials = 600;
+    o.share_plate_landings = false;  // all 600 simulated, in three groups
+    o.seed = 7;
+    o.max_attempts = 5;
+    o.max_time_s = 0.06;
+    o.keep_trials = true;
+    o.threads = 1;
+    const PassageResult one = run_passage_probe(c, 2.0 * kMm, o);
+    EXPECT_GT(one.passed, 0);
+    for (int threads : {2, 3}) {
+      o.threads = threads;
+      SCOPED_TRACE(std::string(fixed ? "static vertical" : "vibrating case approach") + ", " +
+                   std::to_string(threads) + " threads");
+      expect_same(one, run_passage_probe(c, 2.0 * kMm, o));
+    }
+  }
+}
+
+// With --static --vertical the spheres released over solid plate share one simulated landing; simulating
+// each of them gives the same trials bit for bit.
+TEST(PassageProbe, SharedPlateLandingsAreTheSimulatedOnes) {
+  const Case c = base_case();
+  PassageProbeOptions o = static_vertical(300);
+  o.max_attempts = 20;
+  o.max_time_s = 0.3;
+  const PassageResult shared = run_passage_probe(c, 2.0 * kMm, o);
+  o.share_plate_landings = false;
+  const PassageResult each = run_passage_probe(c, 2.0 * kMm, o);
+  expect_same(shared, each);
+  // Most of the plate is solid: most trials land on it and bounce there (attempts that fail) until a limit.
+  EXPECT_GT(shared.unresolved, shared.trials / 2);
+}
+
+// The full simulation's attempt statistics, on the trials' histories {closed attempts, passed}.
+TEST(PassageProbe, AttemptStatisticsAreThoseOfTheTrials) {
+  const Case c = base_case();
+  for (double d_mm : {1.0, 2.0, 3.0}) {
+    SCOPED_TRACE("d = " + std::to_string(d_mm) + " mm");
+    PassageProbeOptions o = static_vertical(1500);
+    o.max_attempts = 20;
+    o.max_time_s = 0.3;
+    const PassageResult r = run_passage_probe(c, d_mm * kMm, o);
+    std::int64_t attempts = 0, passes = 0;
+    for (const PassageTrial& t : r.trials_detail) {
+      attempts += t.closed_attempts;
+      passes += t.outcome == TrialOutcome::kPassed;
+      EXPECT_LE(t.closed_attempts, t.attempts);
+      EXPECT_GE(t.closed_attempts, t.attempts - 1);
+      // Only an attempt cut by a limit is left out, and never the passing one.
+      if (t.closed_attempts < t.attempts) {
+        EXPECT_EQ(t.outcome, TrialOutcome::kUnresolved);
+        EXPECT_TRUE(t.stop == TrialStop::kAttempts || t.stop == TrialStop::kTime);
+      }
+      if (t.stop == TrialStop::kAttempts) {
+        EXPECT_EQ(t.closed_attempts, o.max_attempts);
+      }
+    }
+    EXPECT_EQ(r.attempts, attempts);
+    EXPECT_EQ(r.passed, passes);
+    EXPECT_EQ(r.stopped_by_attempts + r.stopped_by_time + r.stopped_at_rest, r.unresolved);
+    // p per attempt: passes / closed attempts, inside its (clustered) interval, at most 1.
+    ASSERT_GT(attempts, 0);
+    EXPECT_DOUBLE_EQ(r.p_per_attempt, static_cast<double>(passes) / static_cast<double>(attempts));
+    EXPECT_LE(r.p_per_attempt, 1.0);
+    EXPECT_LE(r.p_per_attempt_ci_low, r.p_per_attempt);
+    EXPECT_GE(r.p_per_attempt_ci_high, r.p_per_attempt);
+    EXPECT_GE(r.p_dispersion, 1.0);
+    // The life table: every trial reaches the deck, so all are at risk at attempt 1, and the passes at
+    // attempt 1 are the first-attempt passes. The hazard there is at least the geometric probability: every
+    // clean pass is a first-attempt pass, and rim hits that still fall in add to them.
+    ASSERT_FALSE(r.hazard.empty());
+    EXPECT_EQ(r.hazard[0].attempt, 1);
+    EXPECT_EQ(r.hazard[0].at_risk, r.trials);
+    EXPECT_EQ(r.hazard[0].passes, r.passed_first_attempt);
+    EXPECT_DOUBLE_EQ(r.hazard[0].hazard, r.p_first_attempt);
+    EXPECT_GE(r.hazard[0].ci_high, r.geometric_probability);
+    EXPECT_GE(r.hazard[0].passes, r.passed_no_contact);
+    std::int64_t row_passes = 0;
+    for (std::size_t k = 0; k < r.hazard.size(); ++k) {
+      EXPECT_EQ(r.hazard[k].attempt, static_cast<std::int32_t>(k + 1));
+      if (k > 0) {
+        EXPECT_LE(r.hazard[k].at_risk, r.hazard[k - 1].at_risk);
+      }
+      EXPECT_LE(r.hazard[k].ci_low, r.hazard[k].hazard + 1e-12);  // Wilson's bound at 0 passes rounds
+      EXPECT_GE(r.hazard[k].ci_high, r.hazard[k].hazard);
+      row_passes += r.hazard[k].passes;
+    }
+    EXPECT_EQ(row_passes, r.passed);
+    // Nothing drives a vertical drop on a static deck along it: no attempts per metre.
+    EXPECT_TRUE(std::isnan(r.attempts_per_m));
+  }
+}
+
+// The case approach on the static inclined deck: spheres roll and bounce down the deck, and attempts per
+// metre travelled are defined and positive, as in the full simulation.
+TEST(PassageProbe, AttemptsPerMetreOnTheInclinedDeck) {
+  const Case c = base_case();
+  PassageProbeOptions o;
+  o.trials = 200;
+  o.static_deck = true;
+  o.seed = 3;
+  o.max_time_s = 0.3;
+  o.keep_trials = true;
+  const PassageResult r = run_passage_probe(c, 2.0 * kMm, o);
+  EXPECT_GT(r.passed, 0);
+  std::int64_t attempts = 0;
+  double travel = 0;
+  for (const PassageTrial& t : r.trials_detail) {
+    if (t.outcome == TrialOutcome::kUnresolved) continue;
+    attempts += t.attempts;
+    travel += t.end_y - t.y;
+  }
+  ASSERT_GT(travel, 0.0);
+  EXPECT_DOUBLE_EQ(r.attempts_per_m, static_cast<double>(attempts) / travel);
+  EXPECT_GT(r.attempts_per_m, 0.0);
 }
 
 // A diameter's numbers do not depend on which other diameters are asked for in the same call.

@@ -46,6 +46,11 @@ struct EngineConfig {
   // prune_interval steps. 0 tests every Verlet pair every step. A performance setting only: results are
   // bit for bit the same for any value.
   int prune_interval = 16;
+  // No particle-particle contacts at all: no neighbour list, no pair search and no pair forces, only the
+  // deck and gravity. For spheres that must not interact (the passage probe, whose pair law is identically
+  // zero anyway): each sphere then moves exactly as it would alone, and a step costs O(live spheres)
+  // however many share the engine or where they are. Off by default (the full simulation).
+  bool skip_pairs = false;
 };
 
 struct StepCounts {

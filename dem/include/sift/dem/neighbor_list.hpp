@@ -63,9 +63,6 @@ class NeighborList {
   void restore_pairs(std::span<const TouchingPair> pairs, std::span<const std::uint32_t> new_of_old);
   static constexpr std::uint32_t kRemoved = 0xffffffffu;
 
-  /// True when a particle has moved more than half the skin since the build.
-  bool stale(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box) const;
-
   /// Whether slot i, now at x, has moved more than half the skin since the build.
   bool moved_too_far(std::size_t i, const Vec3& x, const Periodicity& box) const {
     return i >= x_build_.size() || norm2(box.wrap(x - x_build_[i])) > 0.25 * skin_ * skin_;
