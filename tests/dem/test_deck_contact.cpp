@@ -1,4 +1,4 @@
-// Engine-level deck geometry (DESIGN.md §9): spheres settled on a static PerforatedDeck through the whole
+// Engine-level deck geometry (docs/physics.md, "Verification"): spheres settled on a static PerforatedDeck through the whole
 // step loop (contact law, histories, integrator), and spheres pushed across rim edges and hole corners.
 //
 // At rest the deck force must balance the weight, and it must be exactly the sum of one Hertz force per

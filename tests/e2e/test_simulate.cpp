@@ -199,7 +199,7 @@ TEST_F(Simulate, BadInputExitsWithTwo) {
 
 }  // namespace
 
-// `sift bench` on a small bed: the JSON keys DESIGN.md promises, sane values, and the pruned pair list
+// `sift bench` on a small bed: the JSON keys docs/user-guide.md promises, sane values, and the pruned pair list
 // as a pure performance switch: with it off the contact statistics are exactly those with it on.
 TEST_F(Simulate, BenchReportsTheKeysAndPruningChangesNoResult) {
   const std::string args = "bench --particles 360 --steps 600 --settle-s 0.01 --warm-s 0.01 --json";

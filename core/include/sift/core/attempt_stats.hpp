@@ -1,5 +1,5 @@
 #pragma once
-// The statistics of a run computed from its event rows (DESIGN.md §3), separated from the file reader so
+// The statistics of a run computed from its event rows (docs/physics.md), separated from the file reader so
 // they can be checked on hand-made event sets. Every count and mass is over the steady window: events
 // with time >= steady_from_s.
 //

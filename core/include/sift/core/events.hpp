@@ -13,7 +13,7 @@ enum class AttemptOutcome : std::uint8_t {
 };
 enum class OutflowKind : std::uint8_t { kUndersize = 0, kOversize = 1 };
 
-/// One approach of a particle to the deck (DESIGN.md §3): begins when its lowest point reaches the deck's
+/// One approach of a particle to the deck (docs/physics.md, "Attempts and outflow"): begins when its lowest point reaches the deck's
 /// top plane, ends when it passes or separates by more than a small gap.
 struct AttemptEvent {
   double time_s = 0;           // when the attempt began

@@ -1,5 +1,5 @@
 #pragma once
-// run.h5: the file a DEM run leaves behind (DESIGN.md §7), and the reader that turns it into passings
+// run.h5: the file a DEM run leaves behind (docs/run-file.md), and the reader that turns it into passings
 // and attempt statistics for process models and calibration (which never see the DEM itself).
 //
 // Layout (H5MD conventions where they fit; every dataset carries a `unit` attribute):
@@ -76,7 +76,7 @@ class RunFileWriter {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Statistics of one size class computed from the events of a run (DESIGN.md §3).
+/// Statistics of one size class computed from the events of a run (docs/physics.md).
 struct AttemptClassStats {
   double diameter = 0;        // m
   std::int64_t attempts = 0;  // closed attempts (passes + failures) started in the steady window

@@ -1,5 +1,5 @@
 #pragma once
-// The attempt recorder (DESIGN.md §3): an attempt is one approach of a particle to the deck. It begins
+// The attempt recorder (docs/physics.md, "Attempts and outflow"): an attempt is one approach of a particle to the deck. It begins
 // when the particle's lowest point reaches the deck's top plane (deck frame) and ends when the particle
 // passes (success) or rises more than a small gap above the top plane (failure). A particle that stays on
 // the deck and slides makes one attempt per hole it crosses: entering the column of a new hole while

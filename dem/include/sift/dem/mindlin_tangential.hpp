@@ -3,7 +3,7 @@
 //   F_s = -mu_s |F_n| [1 - (1 - min(xi_s, xi_s,max) / xi_s,max)^{3/2}] xi_s_hat,
 //   xi_s,max = mu_s (2 - sigma) / (2 (1 - sigma)) xi_n.
 // xi_s is the contact's accumulated tangential displacement (its history). Each step it is projected onto
-// the current tangent plane (DESIGN.md §3; the normal turns by a tiny angle per step, so the projection
+// the current tangent plane (docs/physics.md; the normal turns by a tiny angle per step, so the projection
 // shortens it only at second order), incremented by v_t dt and capped at xi_s,max, at which the force
 // reaches mu_s |F_n|.
 #include <cmath>

@@ -1,5 +1,5 @@
 #pragma once
-// The fidelity-2 passage probe (DESIGN.md §3, §9): the probability that one sphere, dropped alone onto the
+// The fidelity-2 passage probe (docs/passage-probe.md): the probability that one sphere, dropped alone onto the
 // deck of a case, passes it, measured with the engine's own contact code and the attempt definition of
 // the full simulation (AttemptTracker), without any particle-particle interaction.
 //
