@@ -119,7 +119,7 @@ double done_time(const std::string& h5) {
   }
 }
 
-/// The wall time each run has used, over all the study's sessions (DIR/runs/wall_s.json).
+/// The wall time each run has used, over all the study's sessions (DIR/wall_s.json).
 struct WallLedger {
   std::string path;
   nlohmann::json j = nlohmann::json::object();
@@ -183,7 +183,7 @@ std::string hms(double s) {
 /// Runs every unfinished run, `concurrent` at a time with `threads` each. Returns the names that failed.
 std::vector<std::string> run_all(const core::Study& st, const std::string& dir, int concurrent, int threads,
                                  double poll_s) {
-  WallLedger wall(dir + "/runs/wall_s.json");
+  WallLedger wall(dir + "/wall_s.json");
   std::vector<const core::StudyRun*> todo;
   double total = 0, done0 = 0;
   for (const auto& r : st.runs) {
@@ -309,7 +309,9 @@ nlohmann::json seed_spread(const std::vector<std::pair<const core::StudyRun*, co
 void analyse(const core::Study& st, const std::string& dir, const StudyOptions& o) {
   fs::create_directories(dir + "/summaries");
   fs::create_directories(dir + "/fits");
-  WallLedger wall(dir + "/runs/wall_s.json");
+  for (const auto& e : fs::directory_iterator(dir + "/fits"))  // a model no longer fitted leaves no file
+    if (e.path().extension() == ".json") fs::remove(e.path());
+  WallLedger wall(dir + "/wall_s.json");
   std::vector<std::pair<const core::StudyRun*, core::RunData>> runs;
   nlohmann::json runs_json = nlohmann::json::array();
   std::vector<calibration::DesignData> fit_data;
@@ -356,8 +358,11 @@ void analyse(const core::Study& st, const std::string& dir, const StudyOptions& 
   core::write_measured_csv(dir + "/study.csv", csv);
 
   std::vector<std::string> models = st.models;
+  // By default every model that DEM passings alone can determine: the bed-* models split p into a
+  // single-particle law and a bed ratio, which only probe data tell apart (docs/models.md).
   if (models.empty())
-    for (const auto& m : process_models::model_registry()) models.push_back(m.name);
+    for (const auto& m : process_models::model_registry())
+      if (m.name.rfind("bed-", 0) != 0) models.push_back(m.name);
   nlohmann::json fits = nlohmann::json::array();
   std::vector<std::string> fit_files;
   for (const auto& name : models) {
