@@ -33,6 +33,14 @@ find_package(tomlplusplus CONFIG REQUIRED)
 if(SIFT_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
+if(SIFT_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "SIFT_MPI=ON needs an MPI library with its C++ compiler wrapper, and none was found: "
+                        "run scripts/setup.sh (it installs Debian's libopenmpi-dev and openmpi-bin), or "
+                        "configure with -DSIFT_MPI=OFF")
+  endif()
+endif()
 
 add_subdirectory(core)
 add_subdirectory(dem)

@@ -6,6 +6,7 @@ add_library(sift_calibration
   src/efficiency_curve.cpp
   src/fit_file.cpp
   src/bands.cpp
+  src/optimize.cpp
 )
 target_include_directories(sift_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_calibration

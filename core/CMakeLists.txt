@@ -6,6 +6,8 @@ add_library(sift_core
   src/run_file.cpp
   src/screen_design.cpp
   src/study.cpp
+  src/goal.cpp
+  src/explore.cpp
 )
 target_include_directories(sift_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_core PRIVATE tomlplusplus::tomlplusplus)

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   gnuplot-nox
+  libopenmpi-dev openmpi-bin
 )
 if [[ "${SIFT_WITH_CHROMIUM:-0}" == "1" ]]; then
   packages+=(chromium)

@@ -9,8 +9,16 @@ add_executable(sift
   cmd_report.cpp
   cmd_passage.cpp
   cmd_study.cpp
+  cmd_explore.cpp
+  cmd_optimize.cpp
   run_json.cpp
+  ranks.cpp
 )
 target_link_libraries(sift PRIVATE sift_dem sift_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(sift PRIVATE sift_calibration sift_models)
 target_link_libraries(sift PRIVATE sift_report)
+if(SIFT_MPI)
+  # Studies over MPI ranks (apps/sift/ranks.hpp); the engine itself stays MPI-free.
+  target_link_libraries(sift PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(sift PRIVATE SIFT_WITH_MPI)
+endif()

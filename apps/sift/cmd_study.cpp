@@ -7,6 +7,7 @@
 // (`sift simulate ... --resume`), so a study's run file is an ordinary run file.
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -26,6 +27,7 @@
 
 #include "commands.hpp"
 #include "json_out.hpp"
+#include "ranks.hpp"
 #include "sift/calibration/data_set.hpp"
 #include "sift/calibration/fit.hpp"
 #include "sift/calibration/fit_file.hpp"
@@ -133,7 +135,22 @@ struct WallLedger {
       }
     }
   }
+  /// Adds `s` to the run's total; the file is re-read under a lock, since ranks of an MPI study share it.
   void add(const std::string& name, double s) {
+    const int fd = open((path + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd >= 0) flock(fd, LOCK_EX);
+    {
+      std::ifstream in(path);
+      nlohmann::json now = nlohmann::json::object();
+      if (in) {
+        try {
+          in >> now;
+        } catch (const std::exception&) {
+          now = nlohmann::json::object();
+        }
+      }
+      j = now.is_object() ? now : nlohmann::json::object();
+    }
     j[name] = j.value(name, 0.0) + s;
     const std::string tmp = path + ".tmp";
     {
@@ -141,6 +158,7 @@ struct WallLedger {
       out << j.dump(2) << "\n";
     }
     fs::rename(tmp, path);
+    if (fd >= 0) close(fd);  // releases the lock
   }
   double get(const std::string& name) const { return j.value(name, 0.0); }
 };
@@ -182,11 +200,15 @@ std::string hms(double s) {
 
 /// Runs every unfinished run, `concurrent` at a time with `threads` each. Returns the names that failed.
 std::vector<std::string> run_all(const core::Study& st, const std::string& dir, int concurrent, int threads,
-                                 double poll_s) {
+                                 double poll_s, const Ranks& ranks) {
   WallLedger wall(dir + "/wall_s.json");
   std::vector<const core::StudyRun*> todo;
   double total = 0, done0 = 0;
-  for (const auto& r : st.runs) {
+  for (std::size_t i = 0; i < st.runs.size(); ++i) {
+    // Over MPI ranks, run i belongs to rank i mod size: a fixed split, so that a rerun after a rank died
+    // gives each rank the same runs and only the unfinished ones are done again.
+    if (static_cast<int>(i % static_cast<std::size_t>(ranks.size)) != ranks.rank) continue;
+    const core::StudyRun& r = st.runs[i];
     total += r.config.run.end_time_s;
     const std::string h5 = run_file(dir, r);
     const bool summarised = load_summary(dir, r).has_value();
@@ -434,7 +456,10 @@ void run_study(const StudyOptions& o) {
   std::error_code ec;
   fs::create_directories(o.dir + "/runs", ec);
   if (ec) throw core::InputError("-o", o.dir, "a folder that can be created and written");
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const Ranks ranks = ranks_init();
+  // The ranks on one machine share its cores.
+  const int cores =
+      std::max(1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) / ranks.local_size);
   int concurrent = o.concurrent > 0 ? o.concurrent : st.concurrent_runs;
   // Separate single-thread runs use the cores at least as well as threads within a run (no barrier, no
   // serial feed or bookkeeping), and a busy core slows one of them instead of stalling every step of a
@@ -443,13 +468,17 @@ void run_study(const StudyOptions& o) {
   // Threads fixed for the whole study (results are bit-identical for a given count, so a resumed run
   // must keep its count): the cores shared among the runs that run at once.
   const int threads = st.threads_per_run > 0 ? st.threads_per_run : std::max(1, cores / concurrent);
-  if (!o.no_run) {
-    const auto failed = run_all(st, o.dir, concurrent, threads, o.poll_s);
-    if (!failed.empty())
-      throw core::RuntimeFailure("sift study: " + std::to_string(failed.size()) +
-                                 " run(s) failed; rerun the same command to resume the others");
+  std::int64_t failed = 0;
+  if (!o.no_run)
+    failed = static_cast<std::int64_t>(run_all(st, o.dir, concurrent, threads, o.poll_s, ranks).size());
+  failed = ranks_sum(failed);  // every rank waits here for the others' runs
+  if (failed > 0) {
+    ranks_finalize();
+    throw core::RuntimeFailure("sift study: " + std::to_string(failed) +
+                               " run(s) failed; rerun the same command to resume them");
   }
-  analyse(st, o.dir, o);
+  if (ranks.rank == 0) analyse(st, o.dir, o);  // one writer of the study's outputs
+  ranks_finalize();
 }
 
 }  // namespace

@@ -14,5 +14,7 @@ void add_predict_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_passage_command(CLI::App& app);
 void add_study_command(CLI::App& app);
+void add_explore_command(CLI::App& app);
+void add_optimize_command(CLI::App& app);
 
 }  // namespace sift::app

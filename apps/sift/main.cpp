@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   sift::app::add_report_command(app);
   sift::app::add_passage_command(app);
   sift::app::add_study_command(app);
+  sift::app::add_explore_command(app);
+  sift::app::add_optimize_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

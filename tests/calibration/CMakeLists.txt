@@ -12,3 +12,5 @@ target_compile_definitions(test_csv_round_trip PRIVATE SIFT_BINARY="$<TARGET_FIL
 add_dependencies(test_csv_round_trip sift)
 sift_add_test(test_bands test_bands.cpp LIBS sift_calibration LABELS unit)
 sift_add_test(test_multifidelity test_multifidelity.cpp LIBS sift_calibration LABELS unit)
+# Screen design by optimisation: goals on a model fitted to a synthetic series (calibration/optimize.hpp).
+sift_add_test(test_optimize test_optimize.cpp LIBS sift_calibration LABELS unit)

@@ -51,6 +51,8 @@ TEST(Probability, ZeroWhenTheSphereDoesNotFit) {
   }
 }
 
+// The single-particle law of every model (for most models the same as its p; for the bed-* models the law
+// without the bed ratio, which may raise or lower p on purpose) has the geometric limits.
 TEST(Probability, TendsToOpenAreaForVanishingSpheres) {
   for (const auto& [m, theta] : laws()) {
     for (auto s : kDesigns) {
@@ -58,7 +60,7 @@ TEST(Probability, TendsToOpenAreaForVanishingSpheres) {
       // the open area too.
       s.thickness = 0.0;
       // d = 1e-9 m: the size factor differs from 1 by ~d/a ~ 3e-7, so 1e-5 relative is ample.
-      EXPECT_NEAR(m.probability(s, 1e-9, theta), s.open_area(), 1e-5 * s.open_area()) << m.name;
+      EXPECT_NEAR(m.single_particle(s, 1e-9, theta), s.open_area(), 1e-5 * s.open_area()) << m.name;
     }
   }
 }
@@ -66,10 +68,10 @@ TEST(Probability, TendsToOpenAreaForVanishingSpheres) {
 TEST(Probability, FallsMonotonicallyWithDiameterAndStaysBelowOpenArea) {
   for (const auto& [m, theta] : laws()) {
     for (const auto& s : kDesigns) {
-      double prev = m.probability(s, 0.0, theta);
+      double prev = m.single_particle(s, 0.0, theta);
       for (int k = 1; k <= 400; ++k) {
         const double d = 4e-3 * k / 400.0;
-        const double p = m.probability(s, d, theta);
+        const double p = m.single_particle(s, d, theta);
         EXPECT_LE(p, prev + 1e-15) << m.name << " d = " << d;
         EXPECT_GE(p, 0.0);
         EXPECT_LE(p, s.open_area() + 1e-15);
@@ -128,6 +130,24 @@ TEST(Probability, ShapeLawSeesOrientationToTheFlow) {
   const double oa = 3.5 * 7 / (6.5 * 11.43);
   EXPECT_NEAR(pm::ShapeProbability::probability(along, 3e-3, k_s),
               oa * std::pow((0.5 / 3.5) * (4.0 / 7.0), 0.75), 1e-14);
+}
+
+TEST(Probability, BedRatioScalesTheSingleParticleLawAndStaysAProbability) {
+  const auto m = pm::find_model("bed-shape-constant");
+  const auto s = design(3.5, 7.0, 3.0, 4.43);
+  auto theta = m.defaults();  // bed_ratio 1, slope 0: the bed passes like single particles
+  for (double d : {0.5e-3, 2e-3, 3.2e-3})
+    EXPECT_EQ(m.probability(s, d, theta), m.single_particle(s, d, theta));
+  const std::size_t r0 = m.parameter_index("bed_ratio", "test"),
+                    r1 = m.parameter_index("bed_ratio_slope", "test");
+  theta[r0] = 0.5;
+  theta[r1] = -2.0;
+  // At d = a_min / 2 the ratio is rho0 alone; at d = a_min the slope adds exp(-2 x 0.5).
+  EXPECT_NEAR(m.probability(s, 1.75e-3, theta), 0.5 * m.single_particle(s, 1.75e-3, theta), 1e-15);
+  EXPECT_NEAR(m.probability(s, 3.0e-3, theta),
+              0.5 * std::exp(-2.0 * (3.0 / 3.5 - 0.5)) * m.single_particle(s, 3.0e-3, theta), 1e-15);
+  theta[r0] = 50.0;  // a large ratio is capped at a certainty
+  EXPECT_LE(m.probability(s, 0.5e-3, theta), 1.0);
 }
 
 TEST(Parameters, CheckRejectsOutOfBoundsAndWrongCounts) {

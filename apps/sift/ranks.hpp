@@ -1,0 +1,22 @@
+#pragma once
+// MPI ranks for the commands that spread independent work over them (`sift study`). Built without MPI
+// (the default, SIFT_MPI=OFF) there is one rank and every call is a no-op, so a command is written once.
+// Only a command that calls ranks_init() joins MPI: the `sift simulate` children a study starts inherit
+// the launcher's environment but never initialise MPI, so they stay ordinary processes.
+#include <cstdint>
+
+namespace sift::app {
+
+struct Ranks {
+  int rank = 0, size = 1;
+  int local_size = 1;  // ranks on this machine (they share its cores)
+};
+
+/// Joins MPI when the build has it (MPI_Init), else the single rank.
+Ranks ranks_init();
+/// Sum over ranks of `value` (every rank gets it); a barrier besides.
+std::int64_t ranks_sum(std::int64_t value);
+/// Leaves MPI (MPI_Finalize) when ranks_init() joined it.
+void ranks_finalize();
+
+}  // namespace sift::app

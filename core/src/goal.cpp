@@ -1,0 +1,437 @@
+#include "sift/core/goal.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "sift/core/errors.hpp"
+#include "sift/core/units.hpp"
+#include "toml_reader.hpp"
+
+namespace sift::core {
+namespace {
+
+using detail::fmt_num;
+using units::from_mm;
+using units::to_mm;
+
+std::string describe(const toml::node& node) {
+  if (node.is_table()) return "(a table)";
+  if (node.is_array()) return "(an array)";
+  std::ostringstream os;
+  node.visit([&](auto&& v) {
+    if constexpr (toml::is_string<decltype(v)>)
+      os << '"' << v.get() << '"';
+    else if constexpr (toml::is_value<decltype(v)>)
+      os << v.get();
+  });
+  return os.str();
+}
+
+const toml::table* section(const toml::table& root, const std::string& name) {
+  const auto* node = root.get(name);
+  if (!node) throw InputError("[" + name + "]", "(missing)", "a table [" + name + "]");
+  const auto* t = node->as_table();
+  if (!t) throw InputError(name, "(not a table)", "a table [" + name + "]");
+  return t;
+}
+
+/// One of `allowed` (quoted in messages); `fallback` when the key is absent.
+std::string choice(detail::TableReader& r, const std::string& table, const std::string& key,
+                   const std::vector<std::string>& allowed, const std::string& fallback) {
+  const auto v = r.string(key);
+  if (!v) return fallback;
+  if (std::find(allowed.begin(), allowed.end(), *v) != allowed.end()) return *v;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : " or ") + ("\"" + a + "\"");
+  throw InputError(table + "." + key, "\"" + *v + "\"", list);
+}
+
+std::string resolve(const std::string& base_dir, const std::string& rel) {
+  const std::filesystem::path p(rel);
+  return (p.is_absolute() ? p : std::filesystem::path(base_dir) / p).lexically_normal().string();
+}
+
+std::string mm(double m) {
+  return fmt_num(to_mm(m));
+}
+
+ApertureRange read_range(detail::TableReader& r, const std::string& key) {
+  const std::string field = "constraints." + key;
+  const auto v = r.numbers(key, 0, 1000, true);
+  if (v.size() != 2)
+    throw InputError(field, "(" + std::to_string(v.size()) + " values)",
+                     "[lo, hi] in mm, 0 < lo <= hi <= 1000");
+  if (v[0] > v[1])
+    throw InputError(field, "[" + fmt_num(v[0]) + ", " + fmt_num(v[1]) + "]", "[lo, hi] with lo <= hi");
+  return {from_mm(v[0]), from_mm(v[1])};
+}
+
+std::string rule_name(BarRule r) {
+  return r == BarRule::kProportional ? "\"proportional\"" : "\"kept-side\"";
+}
+
+// --- case text rewriting ---
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+/// The value text of `rest` (what follows '='): a basic string up to its closing quote, else up to '#'.
+std::string value_text(const std::string& rest) {
+  const std::string t = trim(rest);
+  if (!t.empty() && t[0] == '"') {
+    for (std::size_t k = 1; k < t.size(); ++k) {
+      if (t[k] == '\\') {
+        ++k;
+      } else if (t[k] == '"') {
+        return t.substr(0, k + 1);
+      }
+    }
+    return t;
+  }
+  return trim(t.substr(0, t.find('#')));
+}
+
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string number_text(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
+bool close(double a, double b) {
+  return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
+}
+
+}  // namespace
+
+BarFactors bar_factors(const Goal& g) {
+  const auto& base = g.base.design;
+  if (g.bar_rule == BarRule::kProportional) {
+    const double f = 1.0 / std::sqrt(g.open_area) - 1.0;
+    return {f, f};
+  }
+  // Kept side: the case's bar; the other side's bar gives the open area with the kept pitch.
+  const bool x_kept = g.keep_side == 'x';
+  const double a_k = g.keep_aperture, b_k = x_kept ? base.bar_x : base.bar_y;
+  const double free = a_k / (g.open_area * (a_k + b_k)) - 1.0;
+  return x_kept ? BarFactors{b_k / a_k, free} : BarFactors{free, b_k / a_k};
+}
+
+ScreenDesign goal_design(const Goal& g, double aperture_x, double aperture_y) {
+  ScreenDesign d = g.base.design;
+  if (!d.name.empty()) d.name += "-optimized";
+  const auto f = bar_factors(g);
+  d.aperture_x = aperture_x;
+  d.aperture_y = aperture_y;
+  d.bar_x = f.x * aperture_x;
+  d.bar_y = f.y * aperture_y;
+  // The kept side's bar is the case's exactly (not through its factor, which would round).
+  if (g.bar_rule == BarRule::kKeptSide) {
+    if (g.keep_side == 'x')
+      d.bar_x = g.base.design.bar_x;
+    else
+      d.bar_y = g.base.design.bar_y;
+  }
+  d.width = periodic_width(g.base.design.width, d.pitch_x());
+  return d;
+}
+
+Feed goal_feed(const Goal& g, const ScreenDesign& design) {
+  Feed f = g.base.feed;
+  if (g.feed_rate == FeedRateRule::kPerWidth) f.mass_rate_kg_s *= design.width / g.base.design.width;
+  return f;
+}
+
+FeasibleBox feasible_box(const Goal& g) {
+  const auto f = bar_factors(g);
+  FeasibleBox box;
+  const std::string rule = "bar_rule = " + rule_name(g.bar_rule);
+  if (g.bar_rule == BarRule::kKeptSide && !((g.keep_side == 'x' ? f.y : f.x) > 0)) {
+    const double a_k = g.keep_aperture,
+                 p_k = a_k + (g.keep_side == 'x' ? g.base.design.bar_x : g.base.design.bar_y);
+    throw InputError("constraints.open_area", fmt_num(g.open_area),
+                     "below " + fmt_num(a_k / p_k) + " with " + rule + ": the kept side's pitch (" + mm(a_k) +
+                         " mm aperture, " + mm(p_k - a_k) + " mm bar, the case's) leaves no more open");
+  }
+  for (char side : {'x', 'y'}) {
+    const double factor = side == 'x' ? f.x : f.y;
+    const ApertureRange& given = side == 'x' ? g.aperture_x : g.aperture_y;
+    ApertureRange& out = side == 'x' ? box.x : box.y;
+    bool& free = side == 'x' ? box.x_free : box.y_free;
+    const std::string sd(1, side);
+    if (g.keep_side == side) {
+      const double bar = g.bar_rule == BarRule::kKeptSide
+                             ? (side == 'x' ? g.base.design.bar_x : g.base.design.bar_y)
+                             : factor * g.keep_aperture;
+      if (bar < g.min_bar * (1 - 1e-12))
+        throw InputError("constraints.min_bar_mm", mm(g.min_bar),
+                         "at most " + mm(bar) + " mm: the kept side's bar b_" + sd + " at aperture_" + sd +
+                             " = " + mm(g.keep_aperture) +
+                             " mm with constraints.open_area = " + fmt_num(g.open_area) + " and " + rule);
+      out = {g.keep_aperture, g.keep_aperture};
+      free = false;
+      continue;
+    }
+    // b = factor a >= min_bar  <=>  a >= min_bar / factor.
+    const double lo = std::max(given.lo, g.min_bar / factor);
+    if (lo > given.hi * (1 + 1e-12)) {
+      const double ratio = g.min_bar / given.hi;
+      double oa_max;
+      if (g.bar_rule == BarRule::kProportional) {
+        oa_max = 1.0 / ((1 + ratio) * (1 + ratio));
+      } else {
+        const double a_k = g.keep_aperture;
+        const double p_k = a_k + (g.keep_side == 'x' ? g.base.design.bar_x : g.base.design.bar_y);
+        oa_max = a_k / (p_k * (1 + ratio));
+      }
+      throw InputError(
+          "constraints.min_bar_mm", mm(g.min_bar),
+          "at most " + mm(factor * given.hi) + " mm with constraints.open_area = " + fmt_num(g.open_area) +
+              " (" + rule + " makes every bar b_" + sd + " " + fmt_num(factor) + " x a_" + sd +
+              ", and constraints.aperture_" + sd + "_mm reaches " + mm(given.hi) +
+              " mm), or constraints.open_area at most " + fmt_num(oa_max) + " for this min_bar_mm");
+    }
+    out = {std::min(lo, given.hi), given.hi};
+    free = out.lo < out.hi;
+  }
+  if (!box.x_free && !box.y_free)
+    throw InputError("constraints", "(no aperture side left to search)",
+                     "at least one side not kept with a range lo < hi (after min_bar_mm: aperture_x_mm [" +
+                         mm(box.x.lo) + ", " + mm(box.x.hi) + "], aperture_y_mm [" + mm(box.y.lo) + ", " +
+                         mm(box.y.hi) + "])");
+  return box;
+}
+
+Goal parse_goal(const std::string& toml_text, const std::string& origin, const std::string& base_dir) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream where;
+    where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
+    throw InputError(where.str(), "(TOML syntax)",
+                     std::string("valid TOML: ") + std::string(e.description()));
+  }
+  for (const auto& [k, v] : root) {
+    const std::string key(k.str());
+    if (key != "goal" && key != "constraints")
+      throw InputError(key, "(unknown section)", "[goal] or [constraints]");
+  }
+  Goal g;
+  g.origin = origin;
+
+  const toml::table* gt = section(root, "goal");
+  detail::TableReader r(gt, "goal");
+  const auto fit = r.string("fit");
+  if (!fit || fit->empty()) throw InputError("goal.fit", "(missing)", "the path of a fit file (sift fit -o)");
+  g.fit_path = resolve(base_dir, *fit);
+  if (!std::filesystem::is_regular_file(g.fit_path))
+    throw InputError("goal.fit", g.fit_path,
+                     "an existing fit file written by sift fit (relative to the goal file)");
+  const auto cs = r.string("case");
+  if (!cs || cs->empty()) throw InputError("goal.case", "(missing)", "the path of a case file");
+  g.case_path = resolve(base_dir, *cs);
+  try {
+    g.base = load_case(g.case_path);
+  } catch (const InputError& e) {
+    throw InputError("goal.case (" + g.case_path + ")", e.what(), "a valid case file");
+  }
+  const auto& classes = g.base.feed.classes;
+  const std::string target = choice(r, "goal", "target", {"d50", "recovery"}, "");
+  if (target.empty()) throw InputError("goal.target", "(missing)", "\"d50\" or \"recovery\"");
+  const std::vector<std::string> recovery_keys = {"cut_mm", "near_size_mm", "max_misplaced_percent"};
+  if (target == "d50") {
+    g.target = GoalTarget::kD50;
+    for (const auto& k : recovery_keys)
+      if (r.present(k))
+        throw InputError("goal." + k, describe(*gt->get(k)), "only with target = \"recovery\"");
+    const double v = *r.number("d50_mm", 0, 1000, true, true);
+    const double lo = to_mm(classes.front().diameter), hi = to_mm(classes.back().diameter);
+    if (!(v > lo && v < hi))
+      throw InputError("goal.d50_mm", fmt_num(v),
+                       "(" + fmt_num(lo) + ", " + fmt_num(hi) +
+                           ") mm: between the case's smallest and largest class (d50 is interpolated between "
+                           "classes)");
+    g.d50 = from_mm(v);
+  } else {
+    g.target = GoalTarget::kRecovery;
+    if (r.present("d50_mm"))
+      throw InputError("goal.d50_mm", describe(*gt->get("d50_mm")), "only with target = \"d50\"");
+    const double cut = *r.number("cut_mm", 0, 1000, true, true);
+    g.cut = from_mm(cut);
+    g.undersize_classes = 0;
+    while (g.undersize_classes < classes.size() && classes[g.undersize_classes].diameter < g.cut)
+      ++g.undersize_classes;
+    if (g.undersize_classes == 0)
+      throw InputError("goal.cut_mm", fmt_num(cut),
+                       "above the case's smallest class, " + mm(classes.front().diameter) +
+                           " mm (the undersize is the classes below the cut)");
+    const double near = *r.number("near_size_mm", 0, 1000, true, true);
+    std::string list;
+    bool found = false;
+    for (std::size_t k = 0; k < classes.size(); ++k) {
+      list += (list.empty() ? "" : ", ") + mm(classes[k].diameter);
+      if (std::abs(to_mm(classes[k].diameter) - near) <= 1e-9 * near) {
+        g.near_class = k;
+        found = true;
+      }
+    }
+    if (!found)
+      throw InputError("goal.near_size_mm", fmt_num(near), "one of the case's feed classes: " + list + " mm");
+    if (near < cut)
+      throw InputError(
+          "goal.near_size_mm", fmt_num(near),
+          "a class at or above goal.cut_mm = " + fmt_num(cut) + " mm (a near-size oversize class)");
+    g.near_size = classes[g.near_class].diameter;
+    g.max_misplaced = *r.number("max_misplaced_percent", 0, 100, true, false, true) / 100.0;
+  }
+  r.reject_unknown();
+
+  const toml::table* ct = section(root, "constraints");
+  detail::TableReader c(ct, "constraints");
+  const std::string keep = choice(c, "constraints", "keep_aperture", {"x", "y"}, "");
+  g.keep_side = keep.empty() ? 0 : keep[0];
+  if (auto v = c.number("keep_aperture_mm", 0, 1000, false, true)) {
+    if (!g.keep_side)
+      throw InputError("constraints.keep_aperture_mm", fmt_num(*v),
+                       "only with keep_aperture = \"x\" or \"y\"");
+    g.keep_aperture = from_mm(*v);
+  } else if (g.keep_side) {
+    g.keep_aperture = g.keep_side == 'x' ? g.base.design.aperture_x : g.base.design.aperture_y;
+  }
+  for (char side : {'x', 'y'}) {
+    const std::string key = std::string("aperture_") + side + "_mm";
+    ApertureRange& range = side == 'x' ? g.aperture_x : g.aperture_y;
+    if (g.keep_side == side) {
+      if (c.present(key)) {
+        const auto given = read_range(c, key);
+        if (g.keep_aperture < given.lo * (1 - 1e-12) || g.keep_aperture > given.hi * (1 + 1e-12))
+          throw InputError("constraints.keep_aperture_mm", mm(g.keep_aperture),
+                           "inside constraints." + key + " = [" + mm(given.lo) + ", " + mm(given.hi) + "]");
+      }
+      range = {g.keep_aperture, g.keep_aperture};
+    } else {
+      if (!c.present(key))
+        throw InputError("constraints." + key, "(missing)", "[lo, hi] in mm, 0 < lo <= hi <= 1000");
+      range = read_range(c, key);
+    }
+  }
+  if (c.present("open_area") && ct->get("open_area")->is_string()) {
+    const auto s = c.string("open_area");
+    if (*s != "case")
+      throw InputError("constraints.open_area", "\"" + *s + "\"", "a number in (0, 1) or \"case\"");
+    g.open_area_from_case = true;
+  } else if (auto v = c.number("open_area", 0, 1, false, true, true)) {
+    g.open_area = *v;
+  } else {
+    g.open_area_from_case = true;
+  }
+  if (g.open_area_from_case) g.open_area = g.base.design.open_area();
+  g.min_bar = from_mm(c.number("min_bar_mm", 0, 1000, false).value_or(0.0));
+  const std::string rule =
+      choice(c, "constraints", "bar_rule", {"proportional", "kept-side"}, "proportional");
+  g.bar_rule = rule == "kept-side" ? BarRule::kKeptSide : BarRule::kProportional;
+  if (g.bar_rule == BarRule::kKeptSide && !g.keep_side)
+    throw InputError("constraints.bar_rule", "\"kept-side\"",
+                     "\"proportional\" without keep_aperture (\"kept-side\" keeps the bar of the kept side)");
+  const std::string feed = choice(c, "constraints", "feed_rate", {"case", "per-width"}, "case");
+  g.feed_rate = feed == "per-width" ? FeedRateRule::kPerWidth : FeedRateRule::kCase;
+  c.reject_unknown();
+
+  (void)feasible_box(g);  // infeasible constraints are errors of the goal file
+  return g;
+}
+
+Goal load_goal(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("goal file", path, "a readable TOML file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_goal(ss.str(), path, std::filesystem::path(path).parent_path().string());
+}
+
+std::string case_text_with_design(const std::string& case_text, const ScreenDesign& design,
+                                  std::optional<double> feed_rate_kg_s, const std::string& comment) {
+  struct Replacement {
+    std::string section, key, value;
+    bool done = false;
+  };
+  std::vector<Replacement> rep = {
+      {"deck", "aperture_x_mm", number_text(to_mm(design.aperture_x))},
+      {"deck", "aperture_y_mm", number_text(to_mm(design.aperture_y))},
+      {"deck", "bar_x_mm", number_text(to_mm(design.bar_x))},
+      {"deck", "bar_y_mm", number_text(to_mm(design.bar_y))},
+      {"deck", "width_mm", number_text(to_mm(design.width))},
+  };
+  if (!design.name.empty()) rep.push_back({"deck", "name", toml_string(design.name)});
+  if (feed_rate_kg_s) rep.push_back({"feed", "rate_kg_s", number_text(*feed_rate_kg_s)});
+
+  std::string out;
+  std::istringstream in(comment);
+  for (std::string line; std::getline(in, line);) out += line.empty() ? "#\n" : "# " + line + "\n";
+  std::string section;
+  std::size_t pos = 0;
+  while (pos < case_text.size()) {
+    auto end = case_text.find('\n', pos);
+    const bool newline = end != std::string::npos;
+    if (!newline) end = case_text.size();
+    std::string line = case_text.substr(pos, end - pos);
+    pos = end + 1;
+    const std::string t = trim(line);
+    if (!t.empty() && t[0] == '[') {
+      const std::string name = t.substr(t.find_first_not_of('['));
+      section = trim(name.substr(0, name.find(']')));
+    } else if (!t.empty() && t[0] != '#') {
+      const auto eq = line.find('=');
+      const std::string key = eq == std::string::npos ? "" : trim(line.substr(0, eq));
+      for (auto& r : rep) {
+        if (r.done || r.section != section || r.key != key) continue;
+        const std::string indent = line.substr(0, line.find_first_not_of(" \t"));
+        line = indent + key + " = " + r.value + "  # sift optimize (was " + value_text(line.substr(eq + 1)) +
+               ")";
+        r.done = true;
+      }
+    }
+    out += line;
+    if (newline) out += '\n';
+  }
+  for (const auto& r : rep)
+    if (!r.done)
+      throw RuntimeFailure("sift optimize: cannot rewrite the case text: no line \"" + r.key +
+                           " = ...\" in [" + r.section + "] (the case must write its keys one per line)");
+  Case back;
+  try {
+    back = parse_case(out, "<optimized case>");
+  } catch (const InputError& e) {
+    throw RuntimeFailure(std::string("sift optimize: the rewritten case does not load: ") + e.what());
+  }
+  const auto& b = back.design;
+  if (!close(b.aperture_x, design.aperture_x) || !close(b.aperture_y, design.aperture_y) ||
+      !close(b.bar_x, design.bar_x) || !close(b.bar_y, design.bar_y) || !close(b.width, design.width) ||
+      (!design.name.empty() && b.name != design.name) ||
+      (feed_rate_kg_s && !close(back.feed.mass_rate_kg_s, *feed_rate_kg_s)))
+    throw RuntimeFailure("sift optimize: the rewritten case does not read back as the design");
+  return out;
+}
+
+}  // namespace sift::core
