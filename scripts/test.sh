@@ -16,3 +16,12 @@ else
   # The default suite: everything except tests labelled `long` (opt-in physics runs).
   ctest --output-on-failure -j "$jobs" -LE long
 fi
+cd "$here"
+# The MPI build (SIFT_MPI=ON) and its tests under mpirun: a second build folder, only what they need.
+# SIFT_WITH_MPI_TESTS=0 skips it.
+if [[ "${SIFT_WITH_MPI_TESTS:-1}" == "1" ]]; then
+  mpi_build=${SIFT_MPI_BUILD_DIR:-build-mpi}
+  cmake -S . -B "$mpi_build" -DCMAKE_BUILD_TYPE=Release -DSIFT_MPI=ON -DSIFT_BUILD_BENCH=OFF
+  cmake --build "$mpi_build" -j "$jobs" --target sift test_study_mpi
+  (cd "$mpi_build" && ctest --output-on-failure -L mpi)
+fi
