@@ -13,6 +13,7 @@ add_executable(sift
   cmd_optimize.cpp
   run_json.cpp
   ranks.cpp
+  child.cpp
 )
 target_link_libraries(sift PRIVATE sift_dem sift_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(sift PRIVATE sift_calibration sift_models)

@@ -5,7 +5,6 @@
 // DIR/rounds.json records every round as it happens, so that the same command continues a killed
 // exploration: rounds done are not redone, a half-done run resumes (`--resume`), a finished one is read.
 #include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "child.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "sift/calibration/bands.hpp"
@@ -36,7 +36,6 @@
 #include "sift/core/units.hpp"
 #include "sift/process_models/registry.hpp"
 
-extern char** environ;
 
 namespace sift::app {
 namespace {
@@ -325,21 +324,10 @@ double done_time(const std::string& h5) {
 }
 
 pid_t spawn_simulate(const RunPaths& p, int threads, bool resume) {
-  std::vector<std::string> args{
-      "sift", "simulate", p.case_file, "-o", p.h5, "--threads", std::to_string(threads), "--quiet"};
+  std::vector<std::string> args{"simulate", p.case_file, "-o", p.h5, "--threads", std::to_string(threads),
+                                "--quiet"};
   if (resume) args.push_back("--resume");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, p.log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw core::RuntimeFailure("sift explore: cannot start sift simulate for " + p.name);
-  return pid;
+  return spawn_sift(args, p.log);
 }
 
 /// Makes sure round `round`'s run is done and summarised; returns its summary and the wall time spent

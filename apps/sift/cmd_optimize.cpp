@@ -4,7 +4,6 @@
 // --verify runs the DEM of that case (a `sift simulate` child process, as `sift study` runs its cases) and
 // compares the simulated passings with the prediction's intervals.
 #include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "child.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "sift/calibration/optimize.hpp"
@@ -31,7 +31,6 @@
 #include "sift/core/units.hpp"
 #include "sift/process_models/partition.hpp"
 
-extern char** environ;
 
 namespace sift::app {
 namespace {
@@ -117,24 +116,14 @@ std::string tail(const std::string& path, std::size_t chars) {
 /// Runs `sift simulate CASE -o RUN --quiet` as a child process (output to LOG) and waits for it.
 void simulate(const std::string& case_path, const std::string& h5, const std::string& log,
               std::optional<double> end_time, std::optional<int> threads) {
-  std::vector<std::string> args{"sift", "simulate", case_path, "-o", h5, "--quiet"};
+  std::vector<std::string> args{"simulate", case_path, "-o", h5, "--quiet"};
   if (end_time) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.17g", *end_time);
     args.insert(args.end(), {"--end-time", buf});
   }
   if (threads) args.insert(args.end(), {"--threads", std::to_string(*threads)});
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw core::RuntimeFailure("sift optimize --verify: cannot start sift simulate");
+  const pid_t pid = spawn_sift(args, log, false);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) throw core::RuntimeFailure("sift optimize --verify: lost the sift simulate child");

@@ -6,7 +6,6 @@
 // crash of one run must not take the study with it, and a child is exactly what a user would run by hand
 // (`sift simulate ... --resume`), so a study's run file is an ordinary run file.
 #include <fcntl.h>
-#include <spawn.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,6 +24,7 @@
 #include <thread>
 #include <vector>
 
+#include "child.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "ranks.hpp"
@@ -40,7 +40,6 @@
 #include "sift/process_models/registry.hpp"
 #include "sift/report/report.hpp"
 
-extern char** environ;
 
 namespace sift::app {
 namespace {
@@ -165,29 +164,13 @@ struct WallLedger {
 
 pid_t spawn_simulate(const core::StudyRun& r, const std::string& h5, const std::string& log, int threads,
                      bool resume) {
-  std::vector<std::string> args{"sift",
-                                "simulate",
-                                r.case_path,
-                                "-o",
-                                h5,
-                                "--seed",
-                                std::to_string(r.seed),
-                                "--threads",
-                                std::to_string(threads),
+  std::vector<std::string> args{"simulate",  r.case_path,
+                                "-o",        h5,
+                                "--seed",    std::to_string(r.seed),
+                                "--threads", std::to_string(threads),
                                 "--quiet"};
   if (resume) args.push_back("--resume");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw core::RuntimeFailure("sift study: cannot start sift simulate for " + r.name);
-  return pid;
+  return spawn_sift(args, log);
 }
 
 std::string hms(double s) {

@@ -1,4 +1,5 @@
-// Attempt statistics and passings from event rows (docs/physics.md, "Attempt statistics without censoring bias").
+// Attempt statistics and passings from event rows (docs/physics.md, "Attempt statistics without censoring
+// bias").
 #include "sift/core/attempt_stats.hpp"
 
 #include <gsl/gsl_cdf.h>

@@ -164,22 +164,11 @@ double smallest_diameter(const Feed& feed) {
 }
 
 Case parse_case(const std::string& toml_text, const std::string& origin) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream where;
-    where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
-    throw InputError(where.str(), "(TOML syntax)",
-                     std::string("valid TOML: ") + std::string(e.description()));
-  }
   static const std::set<std::string> kSections = {"deck",         "vibration", "material",
                                                   "deck_contact", "feed",      "run"};
-  for (const auto& [k, v] : root) {
-    if (!kSections.count(std::string(k.str())))
-      throw InputError(std::string(k.str()), "(unknown section)",
-                       "one of [deck] [vibration] [material] [deck_contact] [feed] [run]");
-  }
+  const toml::table root = detail::parse_toml(
+      toml_text, origin, kSections, "one of [deck] [vibration] [material] [deck_contact] [feed] [run]");
+
   Case c;
   read_deck(root, c);
   read_vibration(root, c);

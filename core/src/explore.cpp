@@ -157,20 +157,9 @@ ScreenDesign explore_design(const ExploreSpace& s, double aperture_x, double ape
 
 ExploreSpace parse_space(const std::string& toml_text, const std::string& origin,
                          const std::string& base_dir) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream where;
-    where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
-    throw InputError(where.str(), "(TOML syntax)",
-                     std::string("valid TOML: ") + std::string(e.description()));
-  }
-  for (const auto& [k, v] : root) {
-    const std::string key(k.str());
-    if (key != "explore" && key != "candidates")
-      throw InputError(key, "(unknown section)", "[explore] or [candidates]");
-  }
+  const toml::table root =
+      detail::parse_toml(toml_text, origin, {"explore", "candidates"}, "[explore] or [candidates]");
+
   ExploreSpace s;
   s.origin = origin;
   const auto* head = root.get("explore");

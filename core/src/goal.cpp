@@ -223,20 +223,9 @@ FeasibleBox feasible_box(const Goal& g) {
 }
 
 Goal parse_goal(const std::string& toml_text, const std::string& origin, const std::string& base_dir) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream where;
-    where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
-    throw InputError(where.str(), "(TOML syntax)",
-                     std::string("valid TOML: ") + std::string(e.description()));
-  }
-  for (const auto& [k, v] : root) {
-    const std::string key(k.str());
-    if (key != "goal" && key != "constraints")
-      throw InputError(key, "(unknown section)", "[goal] or [constraints]");
-  }
+  const toml::table root =
+      detail::parse_toml(toml_text, origin, {"goal", "constraints"}, "[goal] or [constraints]");
+
   Goal g;
   g.origin = origin;
 

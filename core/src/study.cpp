@@ -13,19 +13,8 @@
 namespace sift::core {
 
 Study parse_study(const std::string& toml_text, const std::string& origin, const std::string& base_dir) {
-  toml::table root;
-  try {
-    root = toml::parse(toml_text, origin);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream where;
-    where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
-    throw InputError(where.str(), "(TOML syntax)",
-                     std::string("valid TOML: ") + std::string(e.description()));
-  }
-  for (const auto& [k, v] : root) {
-    const std::string key(k.str());
-    if (key != "study" && key != "runs") throw InputError(key, "(unknown section)", "[study] or [[runs]]");
-  }
+  const toml::table root = detail::parse_toml(toml_text, origin, {"study", "runs"}, "[study] or [[runs]]");
+
   Study s;
   const auto* head = root.get("study");
   if (!head || !head->as_table())

@@ -170,4 +170,23 @@ class TableReader {
   std::set<std::string> used_;
 };
 
+/// The TOML document in `text`, or an InputError naming origin:line:column and what the parser says.
+/// Each root key must be one of `sections` (the file kind's tables): anything else is a typo.
+inline toml::table parse_toml(const std::string& text, const std::string& origin,
+                              const std::set<std::string>& sections, const std::string& sections_list) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream where;
+    where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
+    throw InputError(where.str(), "(TOML syntax)",
+                     std::string("valid TOML: ") + std::string(e.description()));
+  }
+  for (const auto& [k, v] : root)
+    if (!sections.count(std::string(k.str())))
+      throw InputError(std::string(k.str()), "(unknown section)", sections_list);
+  return root;
+}
+
 }  // namespace sift::core::detail

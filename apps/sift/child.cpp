@@ -1,0 +1,30 @@
+#include "child.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+
+#include "sift/core/errors.hpp"
+
+extern char** environ;
+
+namespace sift::app {
+
+pid_t spawn_sift(const std::vector<std::string>& args, const std::string& log, bool append) {
+  std::vector<std::string> all{"sift"};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC),
+                                   0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw core::RuntimeFailure("cannot start sift " + (args.empty() ? std::string() : args[0]));
+  return pid;
+}
+
+}  // namespace sift::app
