@@ -45,7 +45,9 @@ PerforatedDeck::PerforatedDeck(const core::ScreenDesign& design)
   require(bar_y_ > 0, "deck.bar_y", bar_y_, "> 0");
   require(thickness_ > 0, "deck.thickness", thickness_, "> 0");
   require(length_ > 0, "deck.length", length_, "> 0");
-  require(width_ >= pitch_x_, "deck.width", width_, ">= one pitch a_x + b_x");
+  // The same allowance for mm rounding as the whole-pitch check below: one pitch of 4.2 + 5.55 mm sums to
+  // an ulp more than a width given as 9.75 mm.
+  require(width_ >= pitch_x_ * (1 - 1e-6), "deck.width", width_, ">= one pitch a_x + b_x");
   const double pitches = width_ / pitch_x_;
   require(pitches < 1e9, "deck.width", width_, "at most 1e9 pitches");  // hole indices are int
   nx_ = static_cast<int>(std::lround(pitches));

@@ -120,6 +120,16 @@ TEST(PerforatedDeck, RejectsDesignsItCannotRepresent) {
   EXPECT_THROW(PerforatedDeck{d}, sift::core::InputError);
   // The reference design (65 mm = ten 6.5 mm pitches) is accepted despite 0.065 / 0.0065 rounding.
   EXPECT_NO_THROW(PerforatedDeck{square_design()});
+  // One pitch exactly, where a_x + b_x in metres comes out an ulp above the width given in mm.
+  d = rect_design();
+  d.aperture_x = 4.2 * kMm;
+  d.bar_x = 5.55 * kMm;
+  d.width = 9.75 * kMm;
+  ASSERT_GT(d.aperture_x + d.bar_x, d.width);  // the rounding this case is about
+  EXPECT_NO_THROW(PerforatedDeck{d});
+  EXPECT_EQ(PerforatedDeck(d).holes_x(), 1);
+  d.width = 9.0 * kMm;  // less than one pitch
+  EXPECT_THROW(PerforatedDeck{d}, sift::core::InputError);
 }
 
 TEST(PerforatedDeck, HoleAtBarsAndHoles) {
