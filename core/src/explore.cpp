@@ -116,17 +116,6 @@ std::vector<std::string> expand(const std::string& entry, const std::string& res
   return out;
 }
 
-/// One of `allowed` (quoted in messages); `fallback` when the key is absent.
-std::string choice(detail::TableReader& r, const std::string& field, const std::string& key,
-                   const std::vector<std::string>& allowed, const std::string& fallback) {
-  const auto v = r.string(key);
-  if (!v) return fallback;
-  if (std::find(allowed.begin(), allowed.end(), *v) != allowed.end()) return *v;
-  std::string list;
-  for (const auto& a : allowed) list += (list.empty() ? "" : " or ") + ("\"" + a + "\"");
-  throw InputError(field, "\"" + *v + "\"", list);
-}
-
 std::string design_text(double ax, double ay) {
   return "a_x " + fmt_num(to_mm(ax)) + " mm, a_y " + fmt_num(to_mm(ay)) + " mm";
 }
@@ -177,14 +166,12 @@ ExploreSpace parse_space(const std::string& toml_text, const std::string& origin
   s.data_patterns = r.strings("data").value_or(std::vector<std::string>{});
   s.budget_runs = static_cast<int>(*r.integer("budget_runs", 0, 1000, true));
   s.target_width_pp = *r.number("target_width_pp", 0, 100, true, true, false);
-  s.criterion =
-      choice(r, "explore.criterion", "criterion", {"widest_class_interval"}, "widest_class_interval");
+  s.criterion = r.choice("criterion", {"widest_class_interval"}, "widest_class_interval");
   s.end_time_s = r.number("end_time_s", 0, 1e6, false, true, false);
   s.steady_from_s = r.number("steady_from_s", 0, 1e6, false, false, true);
   if (auto v = r.integer("seed", 0, std::numeric_limits<std::int64_t>::max(), false))
     s.seed = static_cast<std::uint64_t>(*v);
-  s.feed_per_width =
-      choice(r, "explore.feed_rate", "feed_rate", {"case", "per-width"}, "case") == "per-width";
+  s.feed_per_width = r.choice("feed_rate", {"case", "per-width"}, "case") == "per-width";
   r.reject_unknown();
 
   // The template, with the run overrides written into its text (so that every run's case file is the

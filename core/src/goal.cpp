@@ -43,17 +43,6 @@ const toml::table* section(const toml::table& root, const std::string& name) {
   return t;
 }
 
-/// One of `allowed` (quoted in messages); `fallback` when the key is absent.
-std::string choice(detail::TableReader& r, const std::string& table, const std::string& key,
-                   const std::vector<std::string>& allowed, const std::string& fallback) {
-  const auto v = r.string(key);
-  if (!v) return fallback;
-  if (std::find(allowed.begin(), allowed.end(), *v) != allowed.end()) return *v;
-  std::string list;
-  for (const auto& a : allowed) list += (list.empty() ? "" : " or ") + ("\"" + a + "\"");
-  throw InputError(table + "." + key, "\"" + *v + "\"", list);
-}
-
 std::string resolve(const std::string& base_dir, const std::string& rel) {
   const std::filesystem::path p(rel);
   return (p.is_absolute() ? p : std::filesystem::path(base_dir) / p).lexically_normal().string();
@@ -246,7 +235,7 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
     throw InputError("goal.case (" + g.case_path + ")", e.what(), "a valid case file");
   }
   const auto& classes = g.base.feed.classes;
-  const std::string target = choice(r, "goal", "target", {"d50", "recovery"}, "");
+  const std::string target = r.choice("target", {"d50", "recovery"}, "");
   if (target.empty()) throw InputError("goal.target", "(missing)", "\"d50\" or \"recovery\"");
   const std::vector<std::string> recovery_keys = {"cut_mm", "near_size_mm", "max_misplaced_percent"};
   if (target == "d50") {
@@ -298,7 +287,7 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
 
   const toml::table* ct = section(root, "constraints");
   detail::TableReader c(ct, "constraints");
-  const std::string keep = choice(c, "constraints", "keep_aperture", {"x", "y"}, "");
+  const std::string keep = c.choice("keep_aperture", {"x", "y"}, "");
   g.keep_side = keep.empty() ? 0 : keep[0];
   if (auto v = c.number("keep_aperture_mm", 0, 1000, false, true)) {
     if (!g.keep_side)
@@ -337,13 +326,12 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
   }
   if (g.open_area_from_case) g.open_area = g.base.design.open_area();
   g.min_bar = from_mm(c.number("min_bar_mm", 0, 1000, false).value_or(0.0));
-  const std::string rule =
-      choice(c, "constraints", "bar_rule", {"proportional", "kept-side"}, "proportional");
+  const std::string rule = c.choice("bar_rule", {"proportional", "kept-side"}, "proportional");
   g.bar_rule = rule == "kept-side" ? BarRule::kKeptSide : BarRule::kProportional;
   if (g.bar_rule == BarRule::kKeptSide && !g.keep_side)
     throw InputError("constraints.bar_rule", "\"kept-side\"",
                      "\"proportional\" without keep_aperture (\"kept-side\" keeps the bar of the kept side)");
-  const std::string feed = choice(c, "constraints", "feed_rate", {"case", "per-width"}, "case");
+  const std::string feed = c.choice("feed_rate", {"case", "per-width"}, "case");
   g.feed_rate = feed == "per-width" ? FeedRateRule::kPerWidth : FeedRateRule::kCase;
   c.reject_unknown();
 

@@ -102,6 +102,18 @@ class TableReader {
     return out;
   }
 
+  /// One of `allowed` (quoted in messages); `fallback` when the key is absent.
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed,
+                     const std::string& fallback) {
+    const auto v = string(key);
+    if (!v) return fallback;
+    for (const auto& a : allowed)
+      if (*v == a) return *v;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : " or ") + ("\"" + a + "\"");
+    throw InputError(name_ + "." + key, "\"" + *v + "\"", list);
+  }
+
   std::optional<std::string> string(const std::string& key) {
     used_.insert(key);
     if (!present(key)) return std::nullopt;
