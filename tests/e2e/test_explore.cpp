@@ -22,6 +22,7 @@
 #include <string>
 #include <thread>
 
+#include "sift_dir.hpp"
 #include "tiny_case.hpp"
 
 namespace fs = std::filesystem;
@@ -47,7 +48,7 @@ designs = [{aperture_x_mm = 3.5, aperture_y_mm = 5.25},
            {aperture_x_mm = 3.5, aperture_y_mm = 10.5, bar_x_mm = 3, bar_y_mm = 9}]
 )";
 
-class Explore : public ::testing::Test {
+class Explore : public sift::testing::SiftDir {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("sift-explore-" + std::to_string(getpid()) + "-" +
@@ -62,21 +63,6 @@ class Explore : public ::testing::Test {
         << text("err.txt");
   }
   void TearDown() override { fs::remove_all(dir_); }
-
-  int sift(const std::string& args) {
-    const std::string cmd = std::string("cd '") + dir_.string() + "' && OMP_WAIT_POLICY=passive '" +
-                            SIFT_BINARY + "' " + args + " > out.txt 2> err.txt";
-    const int raw = std::system(cmd.c_str());
-    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  }
-  std::string text(const std::string& name) const {
-    std::ifstream in(dir_ / name);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-  nlohmann::json json(const std::string& name) const { return nlohmann::json::parse(text(name)); }
-  fs::path dir_;
 };
 
 double width_of(const nlohmann::json& c) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "sift/core/case.hpp"
+#include "sift_dir.hpp"
 #include "tiny_case.hpp"
 
 namespace fs = std::filesystem;
@@ -37,7 +38,7 @@ aperture_y_mm = [2.5, 6]
 min_bar_mm = 0.5
 )";
 
-class OptimizeCli : public ::testing::Test {
+class OptimizeCli : public sift::testing::SiftDir {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("sift-optimize-" + std::to_string(getpid()) + "-" +
@@ -51,21 +52,6 @@ class OptimizeCli : public ::testing::Test {
     ASSERT_EQ(sift("fit data.csv --model geometric-constant -o fit.json"), 0) << text("err.txt");
   }
   void TearDown() override { fs::remove_all(dir_); }
-
-  int sift(const std::string& args) {
-    const std::string cmd = std::string("cd '") + dir_.string() + "' && OMP_WAIT_POLICY=passive '" +
-                            SIFT_BINARY + "' " + args + " > out.txt 2> err.txt";
-    const int raw = std::system(cmd.c_str());
-    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  }
-  std::string text(const std::string& name) const {
-    std::ifstream in(dir_ / name);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-  nlohmann::json json(const std::string& name) const { return nlohmann::json::parse(text(name)); }
-  fs::path dir_;
 };
 
 TEST_F(OptimizeCli, WritesALoadableCaseAndJsonWithItsKeys) {

@@ -17,6 +17,7 @@
 #include <string>
 #include <thread>
 
+#include "sift_dir.hpp"
 #include "tiny_study.hpp"
 
 namespace fs = std::filesystem;
@@ -28,7 +29,7 @@ using sift::testing::kTinyCase;
 using sift::testing::kStudy;
 using sift::testing::slot_case;
 
-class Study : public ::testing::Test {
+class Study : public sift::testing::SiftDir {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("sift-study-" + std::to_string(getpid()) + "-" +
@@ -39,21 +40,6 @@ class Study : public ::testing::Test {
     std::ofstream(dir_ / "study.toml") << kStudy;
   }
   void TearDown() override { fs::remove_all(dir_); }
-
-  int sift(const std::string& args) {
-    const std::string cmd = std::string("cd '") + dir_.string() + "' && OMP_WAIT_POLICY=passive '" +
-                            SIFT_BINARY + "' " + args + " > out.txt 2> err.txt";
-    const int raw = std::system(cmd.c_str());
-    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  }
-  std::string text(const std::string& name) const {
-    std::ifstream in(dir_ / name);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-  nlohmann::json json(const std::string& name) const { return nlohmann::json::parse(text(name)); }
-  fs::path dir_;
 };
 
 TEST_F(Study, RunsAnalysesAndItsCsvReproducesTheFits) {
