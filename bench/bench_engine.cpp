@@ -5,7 +5,7 @@
 #include <cmath>
 #include <random>
 
-#include "sift/dem/contact_batch.hpp"
+#include "contact_batch.hpp"
 #include "sift/dem/contact_law.hpp"
 #include "sift/dem/engine.hpp"
 

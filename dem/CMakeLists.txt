@@ -1,9 +1,11 @@
 add_library(sift_dem
   src/attempt_tracker.cpp
   src/bench_case.cpp
+  src/deck_pass.cpp
   src/engine.cpp
   src/impact.cpp
   src/neighbor_list.cpp
+  src/pair_pass.cpp
   src/passage_probe.cpp
   src/perforated_deck.cpp
   src/screen_simulation.cpp

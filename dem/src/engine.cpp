@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "deck_pass.hpp"
+#include "pair_pass.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/state_io.hpp"
 
@@ -26,6 +28,15 @@ int thread_count() {
 #endif
 }
 }  // namespace
+
+struct Engine::ThreadScratch {
+  PairScratch pair;
+  DeckScratch deck;
+};
+
+Engine::~Engine() = default;
+Engine::Engine(Engine&&) noexcept = default;
+Engine& Engine::operator=(Engine&&) noexcept = default;
 
 Engine::Engine(const EngineConfig& config, Deck deck) : config_(config), deck_(deck) {
 #ifdef _OPENMP
@@ -83,19 +94,7 @@ void Engine::rebuild() {
   list_.restore_pairs(carried_, new_of_old_);
 
   // Ghost slots per thread: the j beyond the thread's range that its pairs reach.
-  const auto offsets = list_.offsets();
-  const auto nbr = list_.neighbors();
-  for (int t = 0; t < threads_; ++t) {
-    auto& g = scratch_[t].ghosts;
-    g.slot.clear();
-    const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
-    for (std::size_t i = lo; i < hi; ++i)
-      for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k)
-        if (nbr[k] >= hi) g.slot.push_back(nbr[k]);
-    std::sort(g.slot.begin(), g.slot.end());
-    g.slot.erase(std::unique(g.slot.begin(), g.slot.end()), g.slot.end());
-    g.load.assign(g.slot.size(), Load{});
-  }
+  for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
   dirty_ = false;
   pruned_valid_ = false;  // entries are numbered anew
 }
@@ -219,9 +218,9 @@ void Engine::compute_forces_with(const D& deck) {
                                    1e-3 * config_.skin, config_.skin)
                       : 0.0;
   const double inner_skin = inner_skin_;
+  const double prune_skin = prune ? inner_skin : -1.0;
   if (threads_ == 1) {  // without a parallel region, as in step()
-    StepCounts c;
-    force_pass(scratch_[0], 0, particles_.size(), deck, c, prune ? inner_skin : -1.0);
+    const StepCounts c = force_pass(scratch_[0], 0, particles_.size(), deck, prune_skin);
     pair_contacts = c.pair_contacts;
     deck_contacts = c.deck_contacts;
   } else {
@@ -229,16 +228,15 @@ void Engine::compute_forces_with(const D& deck) {
     {
       const int t = thread_id();
       wrong_team = thread_count() != threads_;
-      StepCounts c;
-      force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, c, prune ? inner_skin : -1.0);
+      const StepCounts c = force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, prune_skin);
       pair_contacts += c.pair_contacts;
       deck_contacts += c.deck_contacts;
     }
   }
   if (wrong_team) throw core::RuntimeFailure("OpenMP gave a different thread count than requested");
   for (const ThreadScratch& s : scratch_)
-    for (std::size_t k = 0; k < s.ghosts.slot.size(); ++k)
-      particles_.load[s.ghosts.slot[k]] += s.ghosts.load[k];
+    for (std::size_t k = 0; k < s.pair.ghost_slot.size(); ++k)
+      particles_.load[s.pair.ghost_slot[k]] += s.pair.ghost_load[k];
   counts_ = {pair_contacts, deck_contacts};
   if (prune) {
     drift_since_prune_ = 0;
@@ -247,219 +245,20 @@ void Engine::compute_forces_with(const D& deck) {
   }
 }
 
-// One thread's share of the force evaluation, for the spheres in slots [lo, hi). The candidate pairs of
-// its rows are taken a chunk at a time: first the touching test over the whole chunk in SIMD lanes, then
-// the touching ones queue up and are resolved a batch at a time by the SIMD kernel, as are the deck
-// contacts. Dead spheres need no test: they are parked far from everything and never touch.
-//
-// The candidates are the thread's pruned list, or, with prune_skin >= 0, all its entries of the Verlet
-// list: those closer than R_i + R_j + prune_skin then make the new pruned list. The touching pairs come
-// in the same order either way (ascending entry), so pruning changes no result, not even in the last bit.
+// One thread's share of the force evaluation, for the spheres in slots [lo, hi): its pairs (none without
+// a list), then its deck contacts, in the deck's own (moving) frame.
 template <class D>
-void Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts,
-                        double prune_skin) {
-  const Vec3* __restrict x = particles_.x.data();
-  const double* __restrict radius = particles_.radius.data();
-  const std::uint8_t* __restrict dead = dead_.data();
-  const std::uint32_t* __restrict offsets = list_.offsets().data();
-  const std::uint32_t* __restrict nbr = list_.neighbors().data();
-  const std::uint32_t* __restrict owner = list_.owners().data();
-  std::uint8_t* __restrict touching = list_.touching().data();
-  TangentialHistory* __restrict hist = list_.history().data();
-  const Periodicity box = config_.box;
-  std::fill(s.ghosts.load.begin(), s.ghosts.load.end(), Load{});  // own slots were cleared by the kick
-
-  const bool full = prune_skin >= 0.0;
-  const bool pairs = !config_.skip_pairs;  // without a list there are no candidates (and no offsets)
-  const std::uint32_t first_entry = pairs ? offsets[lo] : 0;
-  const std::size_t candidates = !pairs ? 0 : full ? offsets[hi] - first_entry : s.pruned.size();
-  if (full) s.pruned.clear();
-  CandidateChunk& ch = s.chunk;
-  PairQueue& q = s.pairs;
-  int queued = 0;
-  for (std::size_t c0 = 0; c0 < candidates; c0 += CandidateChunk::kSize) {
-    const int n = static_cast<int>(std::min<std::size_t>(CandidateChunk::kSize, candidates - c0));
-    if (full)
-      for (int e = 0; e < n; ++e) ch.k[e] = first_entry + static_cast<std::uint32_t>(c0 + e);
-    else
-      std::copy_n(s.pruned.data() + c0, n, ch.k);
-#pragma omp simd
-    for (int e = 0; e < n; ++e) {
-      const std::uint32_t k = ch.k[e];
-      const std::uint32_t i = owner[k], j = nbr[k];
-      const Vec3 d = box.wrap(x[i] - x[j]);
-      const double reach = radius[i] + radius[j];
-      const double r2 = norm2(d);
-      const double near = reach + prune_skin;
-      ch.dx[e] = d.x;
-      ch.dy[e] = d.y;
-      ch.dz[e] = d.z;
-      ch.r2[e] = r2;
-      ch.reach[e] = reach;
-      ch.touches[e] = r2 < reach * reach ? 1 : 0;
-      ch.near[e] = r2 < near * near ? 1 : 0;
-    }
-    if (full && prune_skin > 0.0) {
-      const std::size_t kept = s.pruned.size();
-      s.pruned.resize(kept + static_cast<std::size_t>(n));
-      std::size_t m = kept;
-      for (int e = 0; e < n; ++e) {
-        s.pruned[m] = ch.k[e];  // written always, kept only for a near pair
-        m += ch.near[e];
-      }
-      s.pruned.resize(m);
-    }
-    int hits = 0;
-    for (int e = 0; e < n; ++e) {
-      const std::uint32_t k = ch.k[e];
-      const std::uint8_t now = ch.touches[e];
-      // One branch, on contacts that end (rare), not on the pairs that touch (frequent, unpredictable).
-      if (touching[k] > now) hist[k] = {};  // the contact ended: its history goes with it
-      touching[k] = now;
-      ch.hit[hits] = e;  // written always, kept only for a touching pair
-      hits += now;
-    }
-    counts.pair_contacts += hits;
-    for (int h = 0; h < hits; ++h) {
-      const int e = ch.hit[h];
-      const std::uint32_t k = ch.k[e];
-      q.k[queued] = k;
-      q.i[queued] = owner[k];
-      q.j[queued] = nbr[k];
-      q.dx[queued] = ch.dx[e];
-      q.dy[queued] = ch.dy[e];
-      q.dz[queued] = ch.dz[e];
-      q.r2[queued] = ch.r2[e];
-      q.reach[queued] = ch.reach[e];
-      if (++queued == PairQueue::kCapacity) {
-        flush_pairs(s, queued, hi);
-        queued = 0;
-      }
-    }
-  }
-  flush_pairs(s, queued, hi);
-
-  // Deck: resolved in the deck's own (moving) frame; every touching feature keeps its own history.
-  const Vec3 deck_shift = deck_displacement() + config_.deck_origin;
-  const Vec3 deck_vel = deck_velocity();
-  DeckTouch touch[kMaxDeckTouches];
-  for (std::size_t i = lo; i < hi; ++i) {
-    if (dead[i]) continue;
-    const double ri = radius[i];
-    const int nt = deck.touches(x[i] - deck_shift, ri, touch);
-    if (nt == 0 && particles_.deck_touches[i] == 0) continue;  // off the deck: leave its history alone
-    DeckHistory& dh = particles_.deck_history[i];
-    std::int64_t keys[kMaxDeckTouches];
-    int slot_of[kMaxDeckTouches];
-    for (int m = 0; m < nt; ++m) keys[m] = touch[m].feature;
-    dh.assign(keys, nt, slot_of);
-    const Vec3 vi = particles_.v[i], wi = particles_.w[i];
-    ContactBatch& b = s.deck_batch;
-    for (int m = 0; m < nt; ++m) {
-      const int c = b.size++;
-      const Vec3& n = touch[m].normal;
-      const Vec3 vrel = contact_velocity(vi, wi, ri, deck_vel, Vec3{}, 0.0, n);
-      b.nx[c] = n.x;
-      b.ny[c] = n.y;
-      b.nz[c] = n.z;
-      b.overlap[c] = touch[m].overlap;
-      b.sqrt_rbar[c] = particles_.sqrt_radius[i];
-      b.vx[c] = vrel.x;
-      b.vy[c] = vrel.y;
-      b.vz[c] = vrel.z;
-      TangentialHistory* h = slot_of[m] >= 0 ? &dh.h[slot_of[m]] : nullptr;
-      b.set_history(c, h ? h->xi : Vec3{});
-      s.decks.i[c] = static_cast<std::uint32_t>(i);
-      s.decks.h[c] = h;
-      if (b.full()) flush_decks(s);
-    }
-    particles_.deck_touches[i] = static_cast<std::uint8_t>(nt);
-    counts.deck_contacts += nt;
-  }
-  flush_decks(s);
-}
-
-// Resolves the queued pairs and adds their loads: sphere i's own slot, and j's own slot or ghost.
-void Engine::flush_pairs(ThreadScratch& s, int count, std::size_t hi) {
-  PairQueue& q = s.pairs;
-  ContactBatch& b = s.pair_batch;
-  if (count == 0) return;
-  b.size = count;
-  const Vec3* __restrict v = particles_.v.data();
-  const Vec3* __restrict w = particles_.w.data();
-  const double* __restrict radius = particles_.radius.data();
-  TangentialHistory* __restrict hist = list_.history().data();
-  Load* __restrict load = particles_.load.data();
-  for (int c = 0; c < count; ++c) {  // gather
-    const std::uint32_t i = q.i[c], j = q.j[c];
-    const Vec3 dv = v[i] - v[j];
-    const double ri = radius[i], rj = radius[j];
-    const Vec3 ws = ri * w[i] + rj * w[j];
-    b.vx[c] = dv.x;
-    b.vy[c] = dv.y;
-    b.vz[c] = dv.z;
-    q.wx[c] = ws.x;
-    q.wy[c] = ws.y;
-    q.wz[c] = ws.z;
-    b.sqrt_rbar[c] = ri * rj;  // made sqrt(R_bar) below
-    b.set_history(c, hist[q.k[c]].xi);
-  }
-#pragma omp simd
-  for (int c = 0; c < count; ++c) {  // contact geometry; the relative velocity as contact_velocity has it
-    const double dist = std::sqrt(q.r2[c]);
-    const Vec3 n = Vec3{q.dx[c], q.dy[c], q.dz[c]} * (1.0 / dist);
-    const Vec3 vrel = Vec3{b.vx[c], b.vy[c], b.vz[c]} - cross(Vec3{q.wx[c], q.wy[c], q.wz[c]}, n);
-    b.nx[c] = n.x;
-    b.ny[c] = n.y;
-    b.nz[c] = n.z;
-    b.overlap[c] = q.reach[c] - dist;
-    b.sqrt_rbar[c] = std::sqrt(b.sqrt_rbar[c] / q.reach[c]);  // R_bar = R_i R_j / (R_i + R_j)
-    b.vx[c] = vrel.x;
-    b.vy[c] = vrel.y;
-    b.vz[c] = vrel.z;
-  }
-  const ContactLaw& law = config_.pair_law;
-  b.resolve(law, config_.time_step);
-  Ghosts& gh = s.ghosts;
-  for (int c = 0; c < count; ++c) {  // scatter
-    const std::uint32_t i = q.i[c], j = q.j[c];
-    hist[q.k[c]].xi = b.history(c);
-    const Vec3 f = b.force(c), td = b.torque_dir(c);
-    const double ri = radius[i], rj = radius[j];
-    Load& li = load[i];
-    li.force += f;
-    li.torque += ri * td;
-    li.rolling += rolling_moment(law.rolling, ri, b.fn[c]);
-    Load lj;
-    lj.force = -f;
-    lj.torque = rj * td;
-    lj.rolling = rolling_moment(law.rolling, rj, b.fn[c]);
-    if (j < hi) {
-      load[j] += lj;
-    } else {
-      const auto it = std::lower_bound(gh.slot.begin(), gh.slot.end(), j);
-      gh.load[static_cast<std::size_t>(it - gh.slot.begin())] += lj;
-    }
-  }
-  b.size = 0;
-}
-
-// Resolves the queued deck contacts, keeps their histories and adds the loads on the spheres.
-void Engine::flush_decks(ThreadScratch& s) {
-  ContactBatch& b = s.deck_batch;
-  if (b.size == 0) return;
-  const ContactLaw& law = config_.deck_law;
-  b.resolve(law, config_.time_step);
-  for (int c = 0; c < b.size; ++c) {
-    if (s.decks.h[c]) s.decks.h[c]->xi = b.history(c);
-    const std::uint32_t i = s.decks.i[c];
-    const double ri = particles_.radius[i];
-    Load& l = particles_.load[i];
-    l.force += b.force(c);
-    l.torque += ri * b.torque_dir(c);
-    l.rolling += rolling_moment(law.rolling, ri, b.fn[c]);
-  }
-  b.size = 0;
+StepCounts Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck,
+                              double prune_skin) {
+  StepCounts counts;
+  if (!config_.skip_pairs)
+    counts.pair_contacts = PairPass{particles_, list_, config_.box, config_.pair_law, config_.time_step}.run(
+        s.pair, lo, hi, prune_skin);
+  const DeckPass<D> deck_pass{
+      particles_,       dead_.data(),     deck, deck_displacement() + config_.deck_origin, deck_velocity(),
+      config_.deck_law, config_.time_step};
+  counts.deck_contacts = deck_pass.run(s.deck, lo, hi);
+  return counts;
 }
 
 void Engine::save(StateWriter& out) {
@@ -506,9 +305,7 @@ std::size_t Engine::memory_bytes() const {
       p.id.capacity() * 8 + p.size_class.capacity() * 4 + p.deck_touches.capacity() +
       p.deck_history.capacity() * sizeof(DeckHistory) + dead_.capacity();
   b += list_.memory_bytes() + carried_.capacity() * sizeof(NeighborList::TouchingPair);
-  for (const auto& s : scratch_)
-    b += sizeof(ThreadScratch) + (s.ghosts.slot.capacity() + s.pruned.capacity()) * 4 +
-         s.ghosts.load.capacity() * sizeof(Load);
+  for (const auto& s : scratch_) b += s.pair.memory_bytes() + sizeof(DeckScratch);
   return b;
 }
 

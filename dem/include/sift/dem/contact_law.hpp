@@ -4,6 +4,7 @@
 // same kernel: a deck is a body of infinite radius (R_bar = R_i) that does not spin.
 #include "sift/core/material.hpp"
 #include "sift/dem/hertz_normal.hpp"
+#include "sift/dem/load.hpp"
 #include "sift/dem/mindlin_tangential.hpp"
 #include "sift/dem/rolling_friction.hpp"
 
@@ -23,11 +24,22 @@ struct ContactLaw {
   }
 };
 
-/// What one contact exerts on sphere i (sphere j, if any, gets the opposite force).
+/// What one contact exerts, resolved once for both of its bodies.
 struct ContactResult {
-  Vec3 force;           // total force on i: normal + tangential
-  Vec3 torque_dir;      // F_s x n: the torque on i is R_i * torque_dir, on j it is R_j * torque_dir
-  double normal_force;  // |F_n|, for the rolling moments mu_r R |F_n|
+  Vec3 force;                 // total force on i: normal + tangential (j, if any, gets -force)
+  Vec3 torque_dir;            // F_s x n: the torque on a body of radius R at the contact is R * torque_dir
+  double rolling_per_radius;  // mu_r |F_n|: the rolling moment on a body of radius R is R * this (eq. 2)
+
+  /// The load on the body of radius `radius` on `side` +1 (sphere i) or -1 (sphere j) of the contact.
+  /// Both bodies feel the same torque and rolling moment per unit radius: the lever arm and the force
+  /// both change sign from one to the other. Pair and deck contacts add their loads only through this.
+  Load load_on(double side, double radius) const {
+    Load l;
+    l.force = side * force;
+    l.torque = radius * torque_dir;
+    l.rolling = radius * rolling_per_radius;
+    return l;
+  }
 };
 
 /// n: unit normal pointing from j (or the wall) towards i; overlap xi_n > 0; sqrt_reduced_radius:
@@ -40,7 +52,7 @@ inline ContactResult resolve_contact(const ContactLaw& law, TangentialHistory& h
   const double fn = hertz_normal_force(law.normal, sqrt_reduced_radius, overlap, vn);
   const Vec3 vt = relative_velocity - vn * n;
   const Vec3 fs = mindlin_tangential_force(law.tangential, history, n, vt, overlap, fn, dt);
-  return {fn * n + fs, cross(fs, n), fn};
+  return {fn * n + fs, cross(fs, n), rolling_moment_per_radius(law.rolling, fn)};
 }
 
 /// Velocity of sphere i's surface at the contact relative to sphere j's: v_i - v_j - (R_i w_i + R_j w_j) x n.

@@ -7,28 +7,19 @@
 // when j is in its range; loads on the few j beyond it (pairs across the boundary between slabs) go to
 // the thread's small ghost buffer, added in a fixed order after the loop. No atomics, no data races,
 // and bit-identical results for a given thread count.
+// The force evaluation is two passes, private to the engine: the pair pass (dem/src/pair_pass.hpp) and
+// the deck pass (dem/src/deck_pass.hpp), both resolving contacts in SIMD batches with the one kernel of
+// contact_law.hpp.
 #include <cstdint>
-#include <span>
-#include <variant>
 #include <vector>
 
-#include "sift/dem/contact_batch.hpp"
 #include "sift/dem/contact_law.hpp"
+#include "sift/dem/deck.hpp"
 #include "sift/dem/deck_motion.hpp"
-#include "sift/dem/deck_touch.hpp"
 #include "sift/dem/neighbor_list.hpp"
 #include "sift/dem/particles.hpp"
-#include "sift/dem/perforated_deck.hpp"
 
 namespace sift::dem {
-
-/// No deck at all (free particles, pair tests).
-struct NoDeck {
-  int touches(const Vec3&, double, DeckTouch*) const { return 0; }
-  std::int64_t hole_at(double, double) const { return -1; }
-};
-
-using Deck = std::variant<NoDeck, FlatDeck, PerforatedDeck>;
 
 struct EngineConfig {
   ContactLaw pair_law;      // particle-particle
@@ -61,6 +52,9 @@ struct StepCounts {
 class Engine {
  public:
   Engine(const EngineConfig& config, Deck deck);
+  ~Engine();
+  Engine(Engine&&) noexcept;
+  Engine& operator=(Engine&&) noexcept;
 
   /// Adds a sphere (the neighbour list is rebuilt before the next force evaluation).
   void add(const ParticleInit& p);
@@ -129,9 +123,12 @@ class Engine {
   void load(class StateReader& in);
 
  private:
+  struct ThreadScratch;  // per thread: the working memory of the two force passes (engine.cpp)
   void compute_forces();
   template <class D>
   void compute_forces_with(const D& deck);
+  template <class D>
+  StepCounts force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, double prune_skin);
   void kick(std::size_t lo, std::size_t hi, double h);
   std::size_t range_begin(int t) const { return particles_.size() * t / threads_; }
 
@@ -155,46 +152,7 @@ class Engine {
   std::int64_t steps_ = 0;
   StepCounts counts_;
 
-  // Per thread: ghost loads (the sorted slots beyond its range that its pairs touch, and their loads)
-  // and the contact batches its force pass fills and resolves.
-  struct Ghosts {
-    std::vector<std::uint32_t> slot;
-    std::vector<Load> load;
-  };
-  struct PairQueue {  // pairs found touching, with what the batch needs besides the law
-    static constexpr int kCapacity = ContactBatch::kCapacity;
-    alignas(64) std::uint32_t k[kCapacity], i[kCapacity], j[kCapacity];  // list entry, spheres
-    alignas(64) double dx[kCapacity], dy[kCapacity], dz[kCapacity];      // separation x_i - x_j
-    alignas(64) double r2[kCapacity], reach[kCapacity];                  // |d|^2, R_i + R_j
-    alignas(64) double wx[kCapacity], wy[kCapacity], wz[kCapacity];      // R_i w_i + R_j w_j
-  };
-  struct CandidateChunk {  // the touching test of a run of list entries, done in SIMD lanes
-    static constexpr int kSize = 512;
-    alignas(64) double dx[kSize], dy[kSize], dz[kSize];  // x_i - x_j (minimum image)
-    alignas(64) double r2[kSize], reach[kSize];
-    alignas(64) std::uint32_t k[kSize];  // list entries
-    alignas(64) std::uint8_t touches[kSize], near[kSize];
-    alignas(64) std::int32_t hit[kSize];  // the touching ones, in order
-  };
-  struct DeckQueue {  // deck contacts: sphere and history slot (null: no slot left) per lane
-    std::uint32_t i[ContactBatch::kCapacity];
-    TangentialHistory* h[ContactBatch::kCapacity];
-  };
-  struct ThreadScratch {
-    Ghosts ghosts;
-    std::vector<std::uint32_t> pruned;  // list entries of the thread's rows that may touch soon
-    CandidateChunk chunk;
-    PairQueue pairs;
-    ContactBatch pair_batch;
-    DeckQueue decks;
-    ContactBatch deck_batch;
-  };
   std::vector<ThreadScratch> scratch_;
-  template <class D>
-  void force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, StepCounts& counts,
-                  double prune_skin);
-  void flush_pairs(ThreadScratch& s, int count, std::size_t hi);  // the first `count` queued pairs
-  void flush_decks(ThreadScratch& s);
   std::vector<std::uint32_t> order_, new_of_old_;
 };
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sift/core/vec3.hpp"
+#include "sift/dem/load.hpp"
 #include "sift/dem/mindlin_tangential.hpp"
 
 namespace sift::dem {
@@ -53,22 +54,6 @@ struct DeckHistory {
     }
     for (int s = 0; s < kSlots; ++s)
       if (!used[s]) feature[s] = 0;
-  }
-};
-
-/// What a sphere's contacts exert on it during one step (gravity is added by the integrator). Kept
-/// together, one cache line, because the pair loop adds all of it at once to two scattered spheres.
-struct alignas(64) Load {
-  Vec3 force;          // N
-  Vec3 torque;         // N m
-  double rolling = 0;  // sum of mu_r R |F_n| over the contacts, N m (applied along -omega_hat)
-
-  void clear() { *this = Load{}; }
-  Load& operator+=(const Load& o) {
-    force += o.force;
-    torque += o.torque;
-    rolling += o.rolling;
-    return *this;
   }
 };
 

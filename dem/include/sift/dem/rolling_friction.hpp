@@ -16,8 +16,9 @@ struct RollingFrictionParams {
   double rolling_friction = 0;  // mu_r
 };
 
-inline double rolling_moment(const RollingFrictionParams& p, double radius, double normal_force) {
-  return p.rolling_friction * radius * normal_force;
+/// mu_r |F_n|: the rolling moment of one contact on a sphere of radius R is R times this.
+inline double rolling_moment_per_radius(const RollingFrictionParams& p, double normal_force) {
+  return p.rolling_friction * normal_force;
 }
 
 /// Applies a rolling moment M (N m) over a time h to the spin w of a sphere with inverse inertia inv_i.

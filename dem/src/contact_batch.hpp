@@ -3,7 +3,8 @@
 // kernel's chain of square roots and divisions (four and three per contact); run one contact at a time
 // that chain is latency bound, while the same arithmetic over a batch of contacts laid out as a
 // structure of arrays fills 4-8 vector lanes. The kernel is resolve_contact itself, the same law for
-// pair and deck contacts; a batch holds contacts of one law.
+// pair and deck contacts; a batch holds contacts of one law. Private to the engine's force passes (and
+// the micro-benchmarks).
 #include <cstdint>
 
 #include "sift/dem/contact_law.hpp"
@@ -25,7 +26,7 @@ struct ContactBatch {
   // Results.
   alignas(64) double fx[kCapacity], fy[kCapacity], fz[kCapacity];  // force on i
   alignas(64) double tx[kCapacity], ty[kCapacity], tz[kCapacity];  // F_s x n
-  alignas(64) double fn[kCapacity];                                // |F_n|
+  alignas(64) double rr[kCapacity];                                // mu_r |F_n|
 
   void set_history(int c, const Vec3& xi) {
     hx[c] = xi.x;
@@ -33,8 +34,8 @@ struct ContactBatch {
     hz[c] = xi.z;
   }
   Vec3 history(int c) const { return {hx[c], hy[c], hz[c]}; }
-  Vec3 force(int c) const { return {fx[c], fy[c], fz[c]}; }
-  Vec3 torque_dir(int c) const { return {tx[c], ty[c], tz[c]}; }
+  /// Lane c's result, as resolve_contact returned it.
+  ContactResult result(int c) const { return {{fx[c], fy[c], fz[c]}, {tx[c], ty[c], tz[c]}, rr[c]}; }
 
   /// Resolves the `size` contacts with `law` (lane by lane exactly what resolve_contact computes).
   void resolve(const ContactLaw& law, double dt) {
@@ -53,7 +54,7 @@ struct ContactBatch {
       tx[c] = r.torque_dir.x;
       ty[c] = r.torque_dir.y;
       tz[c] = r.torque_dir.z;
-      fn[c] = r.normal_force;
+      rr[c] = r.rolling_per_radius;
     }
   }
 };

@@ -1,0 +1,69 @@
+#include "deck_pass.hpp"
+
+#include "sift/dem/deck.hpp"
+
+namespace sift::dem {
+
+template <class D>
+std::int64_t DeckPass<D>::run(DeckScratch& s, std::size_t lo, std::size_t hi) const {
+  const double* __restrict radius = particles.radius.data();
+  const Vec3* __restrict x = particles.x.data();
+  std::int64_t contacts = 0;
+  DeckTouch touch[kMaxDeckTouches];
+  ContactBatch& b = s.batch;
+  for (std::size_t i = lo; i < hi; ++i) {
+    if (dead[i]) continue;
+    const double ri = radius[i];
+    const int nt = deck.touches(x[i] - deck_shift, ri, touch);
+    if (nt == 0 && particles.deck_touches[i] == 0) continue;  // off the deck: leave its history alone
+    DeckHistory& dh = particles.deck_history[i];
+    std::int64_t keys[kMaxDeckTouches];
+    int slot_of[kMaxDeckTouches];
+    for (int m = 0; m < nt; ++m) keys[m] = touch[m].feature;
+    dh.assign(keys, nt, slot_of);
+    const Vec3 vi = particles.v[i], wi = particles.w[i];
+    for (int m = 0; m < nt; ++m) {
+      const int c = b.size++;
+      const Vec3& n = touch[m].normal;
+      // A deck is a body of infinite radius that does not spin: R_bar = R_i, and no spin term of its own.
+      const Vec3 vrel = contact_velocity(vi, wi, ri, deck_velocity, Vec3{}, 0.0, n);
+      b.nx[c] = n.x;
+      b.ny[c] = n.y;
+      b.nz[c] = n.z;
+      b.overlap[c] = touch[m].overlap;
+      b.sqrt_rbar[c] = particles.sqrt_radius[i];
+      b.vx[c] = vrel.x;
+      b.vy[c] = vrel.y;
+      b.vz[c] = vrel.z;
+      TangentialHistory* h = slot_of[m] >= 0 ? &dh.h[slot_of[m]] : nullptr;
+      b.set_history(c, h ? h->xi : Vec3{});
+      s.sphere[c] = static_cast<std::uint32_t>(i);
+      s.history[c] = h;
+      if (b.full()) flush(s);
+    }
+    particles.deck_touches[i] = static_cast<std::uint8_t>(nt);
+    contacts += nt;
+  }
+  flush(s);
+  return contacts;
+}
+
+// Resolves the queued deck contacts, keeps their histories and adds the loads on the spheres.
+template <class D>
+void DeckPass<D>::flush(DeckScratch& s) const {
+  ContactBatch& b = s.batch;
+  if (b.size == 0) return;
+  b.resolve(law, dt);
+  for (int c = 0; c < b.size; ++c) {
+    if (s.history[c]) s.history[c]->xi = b.history(c);
+    const std::uint32_t i = s.sphere[c];
+    particles.load[i] += b.result(c).load_on(+1.0, particles.radius[i]);
+  }
+  b.size = 0;
+}
+
+template struct DeckPass<NoDeck>;
+template struct DeckPass<FlatDeck>;
+template struct DeckPass<PerforatedDeck>;
+
+}  // namespace sift::dem
