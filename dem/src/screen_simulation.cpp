@@ -1,7 +1,9 @@
 #include "sift/dem/screen_simulation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "sift/core/random.hpp"
@@ -99,7 +101,6 @@ void ScreenSimulation::feed_batch() {
     engine_.add({x, {0.0, 0.0, -f.inlet_speed_m_s}, {}, r, case_.material.density_kg_m3, id, cls});
     near.push_back({x, r});
     fed_time_.push_back(t);
-    fed_y_.push_back(x.y - shift.y);
     ++fed_[cls];
     feed_buf_.push_back({t, id, cls, x.y - shift.y, class_mass_[cls]});
     counters_.feed_debt_kg -= class_mass_[cls];
@@ -261,8 +262,25 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter& out,
   report();
 }
 
+namespace {
+// Checkpoint layouts. 2: begins with this tag. 1 (untagged, sift before 2026-12-15): its counters carried
+// three clocks that nothing read, and the state ended with the feed positions, never read either; it is
+// still read, so that a run checkpointed by an older build resumes.
+constexpr std::array<char, 8> kStateTag = {'s', 'i', 'f', 't', 's', 't', '0', '2'};
+struct CountersLayout1 {
+  double feed_debt_kg;
+  double unused_clocks[3];
+  std::uint64_t next_id;
+};
+bool tagged(std::span<const std::byte> state) {
+  return state.size() >= kStateTag.size() &&
+         std::memcmp(state.data(), kStateTag.data(), kStateTag.size()) == 0;
+}
+}  // namespace
+
 std::vector<std::byte> ScreenSimulation::save() {
   StateWriter w;
+  w.put(kStateTag);
   engine_.save(w);
   std::ostringstream rng;
   rng << rng_;
@@ -272,22 +290,27 @@ std::vector<std::byte> ScreenSimulation::save() {
   w.put_vector(under_);
   w.put_vector(over_);
   w.put_vector(fed_time_);
-  w.put_vector(fed_y_);
   w.put_vector(tracker_.state());
   return std::move(w.bytes());
 }
 
 void ScreenSimulation::load(std::span<const std::byte> state) {
-  StateReader r(state);
+  const bool layout2 = tagged(state);
+  StateReader r(layout2 ? state.subspan(kStateTag.size()) : state);
   engine_.load(r);
   std::istringstream rng(r.get_string());
   rng >> rng_;
-  counters_ = r.get<Counters>();
+  if (layout2) {
+    counters_ = r.get<Counters>();
+  } else {
+    const auto old = r.get<CountersLayout1>();
+    counters_ = {old.feed_debt_kg, old.next_id};
+  }
   fed_ = r.get_vector<std::int64_t>();
   under_ = r.get_vector<std::int64_t>();
   over_ = r.get_vector<std::int64_t>();
   fed_time_ = r.get_vector<double>();
-  fed_y_ = r.get_vector<double>();
+  if (!layout2) r.get_vector<double>();  // layout 1's feed positions
   tracker_.restore(r.get_vector<AttemptTracker::State>());
   if (!r.done()) throw std::runtime_error("checkpoint: unexpected trailing data");
   resumed_step_ = engine_.step_count();

@@ -59,11 +59,10 @@ class ScreenSimulation {
 
   struct Counters {
     double feed_debt_kg = 0;  // mass owed to the feed (rate x time - fed so far)
-    double next_feed_s = 0, next_snapshot_s = 0, next_checkpoint_s = 0;  // unused; kept for the checkpoint layout
     std::uint64_t next_id = 0;
   } counters_;
   std::vector<std::int64_t> fed_, under_, over_;  // per class
-  std::vector<double> fed_time_, fed_y_;          // per particle id
+  std::vector<double> fed_time_;                  // per particle id
 
   std::vector<core::AttemptEvent> attempts_buf_;
   std::vector<core::OutflowEvent> outflow_buf_;
