@@ -36,7 +36,6 @@
 #include "sift/core/units.hpp"
 #include "sift/process_models/registry.hpp"
 
-
 namespace sift::app {
 namespace {
 

@@ -31,7 +31,6 @@
 #include "sift/core/units.hpp"
 #include "sift/process_models/partition.hpp"
 
-
 namespace sift::app {
 namespace {
 

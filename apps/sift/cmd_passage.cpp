@@ -117,9 +117,9 @@ void run_passage(const PassageOptions& o) {
       });
     }
     const nlohmann::json j = {
-        {"case_file", o.case_file},   {"case_toml", c.source_text},   {"design", c.design.name}, {"static", o.static_deck},
-        {"vertical", o.vertical},     {"seed", p.seed},          {"max_attempts", p.max_attempts},
-        {"max_time_s", p.max_time_s}, {"results", list}};
+        {"case_file", o.case_file},       {"case_toml", c.source_text}, {"design", c.design.name},
+        {"static", o.static_deck},        {"vertical", o.vertical},     {"seed", p.seed},
+        {"max_attempts", p.max_attempts}, {"max_time_s", p.max_time_s}, {"results", list}};
     std::printf("%s\n", j.dump(2).c_str());
     return;
   }

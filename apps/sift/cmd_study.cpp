@@ -40,7 +40,6 @@
 #include "sift/process_models/registry.hpp"
 #include "sift/report/report.hpp"
 
-
 namespace sift::app {
 namespace {
 

@@ -10,8 +10,8 @@
 #include <sstream>
 #include <string>
 
-#include "synthetic.hpp"
 #include "../common/case_toml.hpp"
+#include "synthetic.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -53,7 +53,8 @@ length_mm = 600
 width_mm = 65
 thickness_mm = 1.0
 incline_deg = 15
-)" + sift::test::kReferencePhysicsToml + R"([feed]
+)" + sift::test::kReferencePhysicsToml +
+                R"([feed]
 rate_kg_s = 0.1
 diameters_mm = [1.0, 1.5, 2.0, 2.5, 3.0, 3.25, 3.5, 4.0]
 mass_fractions = [0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125]

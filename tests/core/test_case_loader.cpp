@@ -3,9 +3,9 @@
 
 #include <string>
 
+#include "../common/case_toml.hpp"
 #include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
-#include "../common/case_toml.hpp"
 
 namespace {
 
@@ -19,7 +19,8 @@ length_mm = 600
 width_mm = 65
 thickness_mm = 1.0
 incline_deg = 15
-)" + sift::test::kReferencePhysicsToml + R"([feed]
+)" + sift::test::kReferencePhysicsToml +
+                           R"([feed]
 rate_kg_s = 0.1
 diameters_mm = [1.5, 2.0, 3.0]
 mass_fractions = [0.3, 0.3, 0.4]

@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
+#include "../common/case_toml.hpp"
 #include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/run_file.hpp"
-#include "../common/case_toml.hpp"
 
 namespace {
 
@@ -36,7 +36,8 @@ length_mm = 600
 width_mm = 65
 thickness_mm = 1.0
 incline_deg = 15
-)" + sift::test::kReferencePhysicsToml + R"([feed]
+)" + sift::test::kReferencePhysicsToml +
+                          R"([feed]
 rate_kg_s = 0.1
 diameters_mm = [1.5, 2.0, 3.0]
 mass_fractions = [0.3, 0.3, 0.4]
@@ -150,7 +151,7 @@ std::vector<ClassSummary> summary() {
     c.fed_count = 100 + k;
     c.undersize_count = 50;
     c.oversize_count = 40;
-    c.on_deck_count = 10 + k - (k == 2 ? 2 : 0);  // class 2 has lost two particles
+    c.on_deck_count = 10 + k - (k == 2 ? 2 : 0);              // class 2 has lost two particles
     c.fed_mass_kg = 0.01 * static_cast<double>(c.fed_count);  // 10 g per particle
     c.undersize_mass_kg = 0.5;
     c.oversize_mass_kg = 0.4;
@@ -330,7 +331,7 @@ TEST_F(RunFileTest, RoundTripOfEveryTableAndSnapshot) {
   ASSERT_EQ(r.summary.size(), 3u);
   EXPECT_EQ(r.summary[1].fed_count, 101);
   EXPECT_EQ(r.summary[2].on_deck_mass_kg, 0.125);
-  EXPECT_NEAR(r.mass_balance_error_kg, 0.02, 1e-15);  // two 10 g particles unaccounted for
+  EXPECT_NEAR(r.mass_balance_error_kg, 0.02, 1e-15);                // two 10 g particles unaccounted for
   EXPECT_EQ(r.end_time_s, attempts(kRows2 - 1, kRows2)[0].time_s);  // the last attempt is the latest event
   ASSERT_EQ(r.passing.classes.size(), 3u);
   EXPECT_EQ(r.passing.classes[0].along_deck_fraction.size(), 4u);

@@ -1,5 +1,6 @@
-// Engine-level deck geometry (docs/physics.md, "Verification"): spheres settled on a static PerforatedDeck through the whole
-// step loop (contact law, histories, integrator), and spheres pushed across rim edges and hole corners.
+// Engine-level deck geometry (docs/physics.md, "Verification"): spheres settled on a static PerforatedDeck
+// through the whole step loop (contact law, histories, integrator), and spheres pushed across rim edges and
+// hole corners.
 //
 // At rest the deck force must balance the weight, and it must be exactly the sum of one Hertz force per
 // touching feature, computed here independently from the geometry (distance to the face, rim edge or wall

@@ -8,10 +8,10 @@
 #include <filesystem>
 #include <string>
 
+#include "../common/case_toml.hpp"
 #include "sift/core/case.hpp"
 #include "sift/core/run_file.hpp"
 #include "sift/dem/screen_simulation.hpp"
-#include "../common/case_toml.hpp"
 
 namespace {
 
@@ -31,7 +31,8 @@ incline_deg = 15
 amplitude_mm = 1.0
 frequency_hz = 20
 angle_deg = 45
-)" + sift::test::kReferenceMaterialToml + R"([feed]
+)" + sift::test::kReferenceMaterialToml +
+                          R"([feed]
 rate_kg_s = 0.02
 diameters_mm = [1.0]
 mass_fractions = [1.0]

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "../common/case_toml.hpp"
 #include "sift/core/case.hpp"
 #include "sift/core/run_file.hpp"
-#include "../common/case_toml.hpp"
 
 namespace sift::testing {
 

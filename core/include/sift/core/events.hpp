@@ -13,8 +13,8 @@ enum class AttemptOutcome : std::uint8_t {
 };
 enum class OutflowKind : std::uint8_t { kUndersize = 0, kOversize = 1 };
 
-/// One approach of a particle to the deck (docs/physics.md, "Attempts and outflow"): begins when its lowest point reaches the deck's
-/// top plane, ends when it passes or separates by more than a small gap.
+/// One approach of a particle to the deck (docs/physics.md, "Attempts and outflow"): begins when its lowest
+/// point reaches the deck's top plane, ends when it passes or separates by more than a small gap.
 struct AttemptEvent {
   double time_s = 0;           // when the attempt began
   std::uint64_t particle = 0;  // id, unique over the run

@@ -21,7 +21,7 @@ struct ClassPassing {
   // catches the tail of earlier feed.
   double leaving_count = 0.0;
   double leaving_mass_kg = 0.0;
-  double fraction_passing = 0.0;            // passed / leaving (DEM), passed / fed (measured), 0..1
+  double fraction_passing = 0.0;  // passed / leaving (DEM), passed / fed (measured), 0..1
   // Variance of fraction_passing over the binomial variance of its trials (>= 1; 1 = binomial): DEM runs
   // estimate it from the spread of the passing over time blocks of the window (core::compute_passing),
   // measured data may give it. Intervals and the calibration's weights use it.

@@ -1,9 +1,9 @@
 #pragma once
-// The attempt recorder (docs/physics.md, "Attempts and outflow"): an attempt is one approach of a particle to the deck. It begins
-// when the particle's lowest point reaches the deck's top plane (deck frame) and ends when the particle
-// passes (success) or rises more than a small gap above the top plane (failure). A particle that stays on
-// the deck and slides makes one attempt per hole it crosses: entering the column of a new hole while
-// still in contact closes the attempt as a failure and opens the next.
+// The attempt recorder (docs/physics.md, "Attempts and outflow"): an attempt is one approach of a particle to
+// the deck. It begins when the particle's lowest point reaches the deck's top plane (deck frame) and ends
+// when the particle passes (success) or rises more than a small gap above the top plane (failure). A particle
+// that stays on the deck and slides makes one attempt per hole it crosses: entering the column of a new hole
+// while still in contact closes the attempt as a failure and opens the next.
 //
 // The same tracker serves the full screen simulation and the single-particle passage probe, so both
 // count attempts the same way. State is per particle id (ids are dense, from 0).

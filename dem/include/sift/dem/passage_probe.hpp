@@ -1,6 +1,6 @@
 #pragma once
-// The fidelity-2 passage probe (docs/passage-probe.md): the probability that one sphere, dropped alone onto the
-// deck of a case, passes it, measured with the engine's own contact code and the attempt definition of
+// The fidelity-2 passage probe (docs/passage-probe.md): the probability that one sphere, dropped alone onto
+// the deck of a case, passes it, measured with the engine's own contact code and the attempt definition of
 // the full simulation (AttemptTracker), without any particle-particle interaction.
 //
 // Method. Trial k is released at step round(t_k / dt), with t_k uniform over one vibration period (a
