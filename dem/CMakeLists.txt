@@ -1,6 +1,7 @@
 add_library(sift_dem
   src/attempt_tracker.cpp
   src/bench_case.cpp
+  src/blow_up.cpp
   src/deck_pass.cpp
   src/engine.cpp
   src/impact.cpp

@@ -28,6 +28,12 @@ double hertz_peak_force(double effective_modulus, double reduced_radius, double 
   return k * std::pow(hertz_peak_overlap(effective_modulus, reduced_radius, reduced_mass, speed), 1.5);
 }
 
+double hertz_impact_speed(double effective_modulus, double reduced_radius, double reduced_mass,
+                          double peak_overlap) {
+  const double k = stiffness(effective_modulus, reduced_radius);
+  return std::sqrt(4.0 * k * std::pow(peak_overlap, 2.5) / (5.0 * reduced_mass));
+}
+
 double rayleigh_time(const Material& material, double radius) {
   return std::numbers::pi * radius * std::sqrt(material.density_kg_m3 / material.shear_modulus()) /
          (0.1631 * material.poisson + 0.8766);

@@ -9,6 +9,7 @@ std::int64_t DeckPass<D>::run(DeckScratch& s, std::size_t lo, std::size_t hi) co
   const double* __restrict radius = particles.radius.data();
   const Vec3* __restrict x = particles.x.data();
   std::int64_t contacts = 0;
+  s.deepest.clear();
   DeckTouch touch[kMaxDeckTouches];
   ContactBatch& b = s.batch;
   for (std::size_t i = lo; i < hi; ++i) {
@@ -57,7 +58,9 @@ void DeckPass<D>::flush(DeckScratch& s) const {
   for (int c = 0; c < b.size; ++c) {
     if (s.history[c]) s.history[c]->xi = b.history(c);
     const std::uint32_t i = s.sphere[c];
-    particles.load[i] += b.result(c).load_on(+1.0, particles.radius[i]);
+    const double ri = particles.radius[i];
+    s.deepest.check(b.overlap[c], ri, i, 0, true);
+    particles.load[i] += b.result(c).load_on(+1.0, ri);
   }
   b.size = 0;
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "contact_batch.hpp"
+#include "overlap_watch.hpp"
 #include "sift/dem/particles.hpp"
 
 namespace sift::dem {
@@ -14,6 +15,7 @@ struct DeckScratch {
   std::uint32_t sphere[ContactBatch::kCapacity];        // per lane: the sphere
   TangentialHistory* history[ContactBatch::kCapacity];  // and its history slot (null: no slot left)
   ContactBatch batch;
+  OverlapWatch deepest;  // of this pass, beyond the blow-up limit
 };
 
 /// The deck contacts of the live spheres in slots [lo, hi): every touching deck feature keeps its own

@@ -1,10 +1,13 @@
 #include "sift/dem/engine.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "deck_pass.hpp"
 #include "pair_pass.hpp"
 #include "sift/core/errors.hpp"
+#include "sift/dem/blow_up.hpp"
 #include "sift/dem/state_io.hpp"
 
 #ifdef _OPENMP
@@ -130,9 +133,9 @@ void Engine::step() {
   // applies the pending half kick.
   const double dt = config_.time_step;
   const double first = synced_ ? 0.5 * dt : dt;
-  int stale = 0;
+  int stale = 0, broken = 0;
   double max_v2 = 0;
-  auto drift = [&](int t, int& stale_out, double& max_v2_out) {
+  auto drift = [&](int t, int& stale_out, int& broken_out, double& max_v2_out) {
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
     const Vec3 g = config_.gravity;
     const Periodicity box = config_.box;
@@ -143,10 +146,10 @@ void Engine::step() {
     const double* __restrict inv_mass = particles_.inv_mass.data();
     const double* __restrict inv_inertia = particles_.inv_inertia.data();
     const std::uint8_t* __restrict dead = dead_.data();
-    int st = 0;
+    int st = 0, bad = 0;
     double mv = 0;
     // Without branches: a dead sphere has no velocity, spin or load, and is kicked by 0.
-#pragma omp simd reduction(| : st) reduction(max : mv)
+#pragma omp simd reduction(| : st, bad) reduction(max : mv)
     for (std::size_t i = lo; i < hi; ++i) {
       const bool live = dead[i] == 0;
       const double h = live ? first : 0.0;
@@ -160,22 +163,27 @@ void Engine::step() {
       box.wrap_position(xi);
       x[i] = xi;
       st |= (live && list_.moved_too_far(i, xi, box)) ? 1 : 0;
-      mv = std::max(mv, norm2(vi));
+      const double v2 = norm2(vi);
+      // Non-finite (NaN or infinite) velocity or spin; the position follows the velocity.
+      bad |= (v2 + norm2(wi) <= std::numeric_limits<double>::max()) ? 0 : 1;
+      mv = std::max(mv, v2);
     }
     stale_out |= st;
+    broken_out |= bad;
     max_v2_out = std::max(max_v2_out, mv);
   };
   // One thread runs the pass itself: a parallel region costs microseconds to open, which is the whole
   // step of a small engine (the passage probe runs many, one per thread). The same code either way.
   if (threads_ == 1) {
-    drift(0, stale, max_v2);
+    drift(0, stale, broken, max_v2);
   } else {
-#pragma omp parallel num_threads(threads_) reduction(| : stale) reduction(max : max_v2)
-    drift(thread_id(), stale, max_v2);
+#pragma omp parallel num_threads(threads_) reduction(| : stale, broken) reduction(max : max_v2)
+    drift(thread_id(), stale, broken, max_v2);
   }
   synced_ = false;
   time_ += dt;
   ++steps_;
+  if (broken) throw_non_finite();  // before a rebuild, whose cell search needs finite positions
   // No sphere has moved more than this since the pruned list was made: the fastest one's path bounds
   // all, plus what rounding of the positions can add (an ulp of a coordinate of up to ~20 m per step).
   max_speed_ = std::sqrt(max_v2);
@@ -238,6 +246,11 @@ void Engine::compute_forces_with(const D& deck) {
     for (std::size_t k = 0; k < s.pair.ghost_slot.size(); ++k)
       particles_.load[s.pair.ghost_slot[k]] += s.pair.ghost_load[k];
   counts_ = {pair_contacts, deck_contacts};
+  const OverlapWatch* deepest = nullptr;
+  for (const ThreadScratch& s : scratch_)
+    for (const OverlapWatch* w : {&s.pair.deepest, &s.deck.deepest})
+      if (w->fraction > 0 && (!deepest || w->fraction > deepest->fraction)) deepest = w;
+  if (deepest) throw_overlap(*deepest);
   if (prune) {
     drift_since_prune_ = 0;
     pruned_valid_ = inner_skin > 0;
@@ -259,6 +272,42 @@ StepCounts Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, 
       config_.deck_law, config_.time_step};
   counts.deck_contacts = deck_pass.run(s.deck, lo, hi);
   return counts;
+}
+
+BlowUpFacts Engine::facts_of(std::size_t i) const {
+  BlowUpFacts f;
+  f.time_s = time_;
+  f.step = steps_;
+  f.id_i = particles_.id[i];
+  f.radius_i = particles_.radius[i];
+  f.mass_i = 1.0 / particles_.inv_mass[i];
+  return f;
+}
+
+void Engine::throw_non_finite() const {
+  const auto finite = [](const Vec3& a) {
+    return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+  };
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    if (!dead_[i] && !(finite(particles_.x[i]) && finite(particles_.v[i]) && finite(particles_.w[i]))) {
+      BlowUpFacts f = facts_of(i);
+      f.kind = BlowUpFacts::Kind::kNonFinite;
+      throw BlowUp(f);
+    }
+  throw core::RuntimeFailure("the step loop saw a non-finite velocity but no sphere holds one");
+}
+
+void Engine::throw_overlap(const OverlapWatch& w) const {
+  BlowUpFacts f = facts_of(w.i);
+  f.kind = BlowUpFacts::Kind::kOverlap;
+  f.overlap = w.overlap;
+  f.with_deck = w.deck;
+  if (!w.deck) {
+    f.id_j = particles_.id[w.j];
+    f.radius_j = particles_.radius[w.j];
+    f.mass_j = 1.0 / particles_.inv_mass[w.j];
+  }
+  throw BlowUp(f);
 }
 
 void Engine::save(StateWriter& out) {

@@ -33,6 +33,7 @@ std::int64_t PairPass::run(PairScratch& s, std::size_t lo, std::size_t hi, doubl
   std::uint8_t* __restrict touching = list.touching().data();
   TangentialHistory* __restrict hist = list.history().data();
   std::fill(s.ghost_load.begin(), s.ghost_load.end(), Load{});  // own slots were cleared by the kick
+  s.deepest.clear();
 
   const bool full = prune_skin >= 0.0;
   const std::uint32_t first_entry = offsets[lo];
@@ -151,8 +152,10 @@ void PairPass::flush(PairScratch& s, int count, std::size_t hi) const {
     const std::uint32_t i = q.i[c], j = q.j[c];
     hist[q.k[c]].xi = b.history(c);
     const ContactResult r = b.result(c);
-    load[i] += r.load_on(+1.0, radius[i]);
-    const Load lj = r.load_on(-1.0, radius[j]);
+    const double ri = radius[i], rj = radius[j];
+    s.deepest.check(b.overlap[c], std::min(ri, rj), i, j, false);
+    load[i] += r.load_on(+1.0, ri);
+    const Load lj = r.load_on(-1.0, rj);
     if (j < hi) {
       load[j] += lj;
     } else {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "contact_batch.hpp"
+#include "overlap_watch.hpp"
 #include "sift/dem/neighbor_list.hpp"
 #include "sift/dem/particles.hpp"
 
@@ -35,6 +36,7 @@ struct PairScratch {
     alignas(64) double wx[kCapacity], wy[kCapacity], wz[kCapacity];      // R_i w_i + R_j w_j
   } queue;
   ContactBatch batch;
+  OverlapWatch deepest;  // of this pass, beyond the blow-up limit
 
   /// Finds the ghost slots of the thread's rows [lo, hi) in a freshly built list.
   void find_ghosts(const NeighborList& list, std::size_t lo, std::size_t hi);

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
 
+#include "sift/core/contact_time.hpp"
 #include "sift/core/random.hpp"
 #include "sift/core/units.hpp"
 #include "sift/dem/state_io.hpp"
@@ -16,6 +18,44 @@
 
 namespace sift::dem {
 namespace {
+std::string fmt_seconds(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+// The likely cause of a blow-up, in terms of what the case controls: the time step against the contact
+// time of the impacts that happen. An overlap this deep is the peak of an undamped Hertz impact at some
+// speed (the inverse of core::hertz_peak_overlap): when that speed is above the one the case declares,
+// the time step, chosen for the declared speed, is too long for the contact it has to resolve.
+std::string blow_up_cause(const BlowUpFacts& f, const core::Case& c) {
+  const double dt = c.run.time_step_s, declared = c.run.max_impact_speed_m_s;
+  const double modulus = c.material.effective_modulus();
+  const std::string declared_text = "run.max_impact_speed_m_s = " + fmt_seconds(declared) +
+                                    " m/s, run.time_step_s = " + fmt_seconds(dt) + " s";
+  if (f.kind == BlowUpFacts::Kind::kNonFinite)
+    return "Likely cause: the time step against the impact speed: an impact faster than the case declares (" +
+           declared_text +
+           ") is not resolved by the step. Declare a higher run.max_impact_speed_m_s (the time "
+           "step follows it) or set a shorter run.time_step_s.";
+  const double rbar = f.with_deck ? f.radius_i : f.radius_i * f.radius_j / (f.radius_i + f.radius_j);
+  const double mbar = f.with_deck ? f.mass_i : f.mass_i * f.mass_j / (f.mass_i + f.mass_j);
+  const double speed = core::hertz_impact_speed(modulus, rbar, mbar, f.overlap);
+  const double contact = core::hertz_contact_time(modulus, rbar, mbar, speed);
+  std::string out =
+      "Likely cause: the time step against the impact speed: an overlap this deep takes an impact of "
+      "at least " +
+      fmt_seconds(speed) + " m/s (undamped Hertz), whose contact time is at most " + fmt_seconds(contact) +
+      " s; the case declares " + declared_text + ".";
+  if (speed > declared)
+    out += " Declare run.max_impact_speed_m_s of at least " + fmt_seconds(speed) +
+           " (the time step follows it), or find what throws spheres that fast (feed inlet speed and drop "
+           "height, vibration).";
+  else if (dt > contact / 10.0)
+    out += " The time step is above a tenth of that contact time: set run.time_step_s below " +
+           fmt_seconds(contact / 10.0) + " s.";
+  return out;
+}
 
 EngineConfig engine_config(const core::Case& c, int threads) {
   EngineConfig e;
@@ -250,7 +290,17 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter& out,
     if (s % feed_every == 0) feed_batch();
     if (s % snap_every == 0) write_snapshot(out);
     particle_steps_ += static_cast<std::int64_t>(engine_.live_count());
-    engine_.step();
+    try {
+      engine_.step();
+    } catch (const BlowUp& e) {
+      double checkpoint_s = -1;
+      std::int64_t checkpoint_step = 0;
+      const bool has_checkpoint = !out.last_checkpoint(&checkpoint_step, &checkpoint_s).empty();
+      throw core::RuntimeFailure(std::string(e.what()) + ". " + blow_up_cause(e.facts(), case_) +
+                                 (has_checkpoint ? " The run file keeps its last checkpoint (t = " +
+                                                       fmt_seconds(checkpoint_s) + " s)."
+                                                 : " No checkpoint was written before it."));
+    }
     record_outflow();
     if (engine_.step_count() % report_every == 0) report();
   }

@@ -148,6 +148,30 @@ TEST_F(Simulate, KilledRunResumesToTheUninterruptedResult) {
   if (!killed) GTEST_SKIP() << "the run finished before the kill; resume of a finished run was checked";
 }
 
+// A feed dropped from 1 m at 12 m/s hits the deck at ~12.8 m/s, far above the 1 m/s the case declares
+// (the default run.max_impact_speed_m_s): its undamped Hertz peak overlap would be ~60 % of the radius,
+// and the run stops as the overlap passes 30 % (docs/physics.md, "Blow-ups") with exit 1 and a message
+// that names the cause; the run file stays as of its last checkpoint (0.05 s; the first impact comes at
+// ~0.08 s). At 6 m/s (~7.4 m/s at the deck) the damped impacts stay below the limit and the run ends.
+TEST_F(Simulate, BlowUpStopsWithOneAndKeepsTheLastCheckpoint) {
+  std::string text = kTinyCase;
+  text.replace(text.find("drop_height_mm = 8"), 18, "drop_height_mm = 1000\ninlet_speed_m_s = 12");
+  std::ofstream(dir_ / "blow.toml") << text;
+  ASSERT_EQ(sift("simulate blow.toml -o blow.h5 --threads 1"), 1);
+  std::ifstream in(dir_ / "err.txt");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string err = ss.str();
+  EXPECT_NE(err.find("blew up"), std::string::npos) << err;
+  EXPECT_NE(err.find("the deck overlap by"), std::string::npos) << err;
+  EXPECT_NE(err.find("Declare run.max_impact_speed_m_s of at least"), std::string::npos) << err;
+  EXPECT_NE(err.find("keeps its last checkpoint"), std::string::npos) << err;
+  const double t = sift::core::last_checkpoint_time(path("blow.h5"));
+  EXPECT_GE(t, 0.05 - 1e-9);
+  EXPECT_LT(t, 0.08);
+  EXPECT_NO_THROW(sift::core::read_run(path("blow.h5")));
+}
+
 TEST_F(Simulate, BadInputExitsWithTwo) {
   EXPECT_EQ(sift("simulate missing.toml -o x.h5"), 2);
   std::ofstream(dir_ / "bad.toml") << std::string(kTinyCase).replace(

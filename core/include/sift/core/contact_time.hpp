@@ -12,6 +12,9 @@ double hertz_contact_time(double effective_modulus, double reduced_radius, doubl
 /// Peak force and peak overlap of the same impact (energy balance (1/2) m* v^2 = (2/5) k xi^{5/2}).
 double hertz_peak_overlap(double effective_modulus, double reduced_radius, double reduced_mass, double speed);
 double hertz_peak_force(double effective_modulus, double reduced_radius, double reduced_mass, double speed);
+/// The inverse: the approach speed whose undamped impact peaks at `peak_overlap`.
+double hertz_impact_speed(double effective_modulus, double reduced_radius, double reduced_mass,
+                          double peak_overlap);
 
 /// Rayleigh wave time of a sphere of radius r: pi r sqrt(rho/G) / (0.1631 sigma + 0.8766).
 double rayleigh_time(const Material& material, double radius);

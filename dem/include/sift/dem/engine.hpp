@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sift/dem/blow_up.hpp"
 #include "sift/dem/contact_law.hpp"
 #include "sift/dem/deck.hpp"
 #include "sift/dem/deck_motion.hpp"
@@ -20,6 +21,8 @@
 #include "sift/dem/particles.hpp"
 
 namespace sift::dem {
+
+struct OverlapWatch;  // dem/src/overlap_watch.hpp
 
 struct EngineConfig {
   ContactLaw pair_law;      // particle-particle
@@ -64,7 +67,9 @@ class Engine {
   std::size_t live_count() const { return particles_.size() - dead_count_; }
 
   /// Advances by one time step. Afterwards velocities lag half a step behind the positions (leapfrog
-  /// form of velocity Verlet) until synchronize(); positions, loads and counts are current.
+  /// form of velocity Verlet) until synchronize(); positions, loads and counts are current. Throws
+  /// BlowUp (blow_up.hpp) at a non-finite state or at an overlap beyond kBlowUpOverlapFraction of the
+  /// smaller radius; the engine is not to be stepped again after that.
   void step();
   /// Completes the velocities (the pending half kick); the next step then starts with a half kick.
   void synchronize();
@@ -130,6 +135,10 @@ class Engine {
   template <class D>
   StepCounts force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, double prune_skin);
   void kick(std::size_t lo, std::size_t hi, double h);
+  // Blow-ups (blow_up.hpp): stop with what the engine knows of the sphere(s).
+  BlowUpFacts facts_of(std::size_t slot) const;
+  [[noreturn]] void throw_non_finite() const;
+  [[noreturn]] void throw_overlap(const OverlapWatch& w) const;
   std::size_t range_begin(int t) const { return particles_.size() * t / threads_; }
 
   EngineConfig config_;
