@@ -12,8 +12,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstddef>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -268,13 +271,54 @@ void truncate_rows(hid_t file, const std::string& file_name, const std::string& 
   h5::check_status(H5Dset_extent(d.get(), dims.data()), file_name, name, "cannot truncate");
 }
 
-// Whole-file durability: the renamed file must be on disk before it replaces the old one.
-void fsync_file(const std::string& p) {
-  const int fd = ::open(p.c_str(), O_RDONLY);
-  if (fd < 0) throw RuntimeFailure("cannot open " + p + " to sync it");
-  const int rc = ::fsync(fd);
-  ::close(fd);
-  if (rc != 0) throw RuntimeFailure("cannot sync " + p);
+std::string fmt_seconds(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+// Copies a whole file and syncs it, with the system's own error for the first write that fails (ENOSPC on
+// a full disk, EACCES, EROFS, ...). The destination is opened as a path, so whatever it names receives the
+// bytes: the tests point it at /dev/full to see a full disk.
+void copy_and_sync(const std::string& from, const std::string& to) {
+  const auto fail = [&](const std::string& what, const std::string& file) {
+    throw RuntimeFailure("cannot " + what + " " + file + ": " + std::strerror(errno));
+  };
+  const int in = ::open(from.c_str(), O_RDONLY);
+  if (in < 0) fail("open", from);
+  const int out = ::open(to.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (out < 0) {
+    const int e = errno;
+    ::close(in);
+    errno = e;
+    fail("create", to);
+  }
+  std::array<char, 1 << 16> buf;
+  try {
+    for (;;) {
+      const ssize_t n = ::read(in, buf.data(), buf.size());
+      if (n == 0) break;
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        fail("read", from);
+      }
+      for (ssize_t done = 0; done < n;) {
+        const ssize_t w = ::write(out, buf.data() + done, static_cast<std::size_t>(n - done));
+        if (w < 0) {
+          if (errno == EINTR) continue;
+          fail("write", to);
+        }
+        done += w;
+      }
+    }
+    if (::fsync(out) != 0 && errno != EINVAL) fail("sync", to);  // EINVAL: a device that cannot sync
+  } catch (...) {
+    ::close(in);
+    ::close(out);
+    throw;
+  }
+  ::close(in);
+  if (::close(out) != 0) fail("close", to);
 }
 
 std::string xdmf_path_for(const std::string& path) {
@@ -590,8 +634,14 @@ struct RunFileWriter::Impl {
     if (final) {
       fs::rename(partial, path);
     } else {
-      fs::copy_file(partial, tmp, fs::copy_options::overwrite_existing);
-      fsync_file(tmp);
+      try {
+        copy_and_sync(partial, tmp);
+      } catch (...) {
+        std::error_code ignored;
+        if (fs::is_regular_file(fs::symlink_status(tmp, ignored)))
+          fs::remove(tmp, ignored);  // give the space back
+        throw;
+      }
       fs::rename(tmp, path);
     }
     write_xdmf(xdmf_path_for(path), fs::path(path).filename().string(), frames);
@@ -720,8 +770,26 @@ void RunFileWriter::write_summary(std::span<const ClassSummary> classes) {
 void RunFileWriter::checkpoint(std::span<const std::byte> state, std::int64_t step, double time_s) {
   impl_->require_open();
   h5::QuietErrors quiet;
-  impl_->store_checkpoint(state, step, time_s);
-  impl_->publish(false);
+  // The previous checkpoint, moved aside (not copied), is what the published file still holds if this fails.
+  std::vector<std::byte> previous_state = std::move(impl_->checkpoint_state);
+  const std::int64_t previous_step = impl_->checkpoint_step;
+  const double previous = impl_->checkpoint_time;
+  const bool had_one = !previous_state.empty();
+  try {
+    impl_->store_checkpoint(state, step, time_s);
+    impl_->publish(false);
+  } catch (const std::exception& e) {
+    // Nothing replaced the published file: it is whole, as of the previous checkpoint (if any).
+    impl_->checkpoint_state = std::move(previous_state);
+    impl_->checkpoint_step = previous_step;
+    impl_->checkpoint_time = previous;
+    throw RuntimeFailure(
+        "the checkpoint at t = " + fmt_seconds(time_s) + " s could not be written (" + e.what() + "); " +
+        impl_->path +
+        (had_one ? " stays as it was at the previous checkpoint (t = " + fmt_seconds(previous) +
+                       " s): make room or fix the folder, then resume with `sift simulate --resume`"
+                 : " was not written yet: make room or fix the folder and start the run again"));
+  }
 }
 
 std::vector<std::byte> RunFileWriter::last_checkpoint(std::int64_t* step, double* time_s) const {

@@ -405,6 +405,48 @@ TEST_F(RunFileTest, CheckpointPublishesWholeFileWhileThePartialGoesOn) {
   EXPECT_FALSE(fs::exists(path + ".partial"));
 }
 
+// Output faults at a checkpoint (docs/run-file.md, "Never half-written"): the published file stays whole as
+// of the previous checkpoint and the error says what failed, with the system's reason. `fault` prepares
+// RUN.h5.tmp, the file every later checkpoint is copied into before the rename onto RUN.h5.
+template <class F>
+void expect_checkpoint_fault_keeps_the_previous(const std::string& path, F fault, const std::string& reason) {
+  RunFileWriter w(path, test_case(), 42, 1e-5);
+  first_half(w);
+  w.checkpoint(state(1), 250, 2.5e-3);
+  second_half(w);
+  fault(path + ".tmp");
+  try {
+    w.checkpoint(state(2), 500, 5e-3);
+    ADD_FAILURE() << "the faulty checkpoint did not fail";
+  } catch (const RuntimeFailure& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("checkpoint at t = 0.005 s could not be written"), std::string::npos) << what;
+    EXPECT_NE(what.find(reason), std::string::npos) << what;
+    EXPECT_NE(what.find("previous checkpoint (t = 0.0025 s)"), std::string::npos) << what;
+  }
+  std::int64_t step = 0;
+  double t = 0;
+  EXPECT_EQ(w.last_checkpoint(&step, &t), state(1)) << "the writer reports the checkpoint that was published";
+  EXPECT_EQ(step, 250);
+  EXPECT_EQ(read_attempt_events(path).size(), kRows1);
+  EXPECT_EQ(last_checkpoint_time(path), 2.5e-3);
+  EXPECT_NO_THROW(read_run(path));
+}
+
+TEST_F(RunFileTest, FullDiskAtACheckpointKeepsThePreviousFile) {
+  // /dev/full fails every write with ENOSPC, exactly as a full disk does.
+  expect_checkpoint_fault_keeps_the_previous(
+      file("run.h5"), [](const std::string& tmp) { fs::create_symlink("/dev/full", tmp); },
+      "No space left on device");
+}
+
+TEST_F(RunFileTest, UnwritableTargetAtACheckpointKeepsThePreviousFile) {
+  // A directory where the copy must go cannot be opened for writing (EISDIR), the way a read-only or
+  // vanished destination cannot; root ignores permission bits, so this works as root and as a user.
+  expect_checkpoint_fault_keeps_the_previous(
+      file("run.h5"), [](const std::string& tmp) { fs::create_directory(tmp); }, "Is a directory");
+}
+
 // Runs `body` in a child process that dies with _exit (no destructors, no HDF5 shutdown), like a killed run.
 template <class F>
 void in_killed_child(F body) {
