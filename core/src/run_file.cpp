@@ -206,6 +206,9 @@ void create_extendible(hid_t file, const std::string& file_name, const std::stri
   H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
   H5Pset_shuffle(dcpl.get());
   H5Pset_deflate(dcpl.get(), kDeflateLevel);
+  // A checksum of every stored (compressed) chunk, checked by HDF5 on each read: a run file damaged after
+  // writing (a flipped byte in a copy) fails to read, naming the dataset, instead of giving other numbers.
+  H5Pset_fletcher32(dcpl.get());
   if (fill != nullptr) H5Pset_fill_value(dcpl.get(), fill_mem_type, fill);
   // Allocate chunks only when written, and fill them at allocation: unwritten padding of a frame then reads
   // as the fill value, deterministically.

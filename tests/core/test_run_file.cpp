@@ -447,6 +447,47 @@ TEST_F(RunFileTest, UnwritableTargetAtACheckpointKeepsThePreviousFile) {
       file("run.h5"), [](const std::string& tmp) { fs::create_directory(tmp); }, "Is a directory");
 }
 
+// Damage after writing is detected (docs/run-file.md, "Checksums"): a byte flipped in the middle of the
+// stored first chunk of /events/outflow makes every read of that table fail, naming it, and so does
+// read_run; the other tables still read.
+TEST_F(RunFileTest, DamagedTableIsDetectedNotReadAsNumbers) {
+  const std::string path = file("run.h5");
+  write_reference(path);
+  haddr_t offset = 0;
+  hsize_t size = 0;
+  {
+    hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t d = H5Dopen2(f, "/events/outflow", H5P_DEFAULT);
+    hid_t space = H5Dget_space(d);
+    unsigned mask = 0;
+    hsize_t chunk_offset[1];
+    ASSERT_GE(H5Dget_chunk_info(d, space, 0, chunk_offset, &mask, &offset, &size), 0);
+    H5Sclose(space);
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  ASSERT_GT(size, 16u);
+  {
+    std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+    io.seekg(static_cast<std::streamoff>(offset + size / 2));
+    char c = 0;
+    io.read(&c, 1);
+    c = static_cast<char>(c ^ 0x5a);
+    io.seekp(static_cast<std::streamoff>(offset + size / 2));
+    io.write(&c, 1);
+  }
+  try {
+    read_outflow_events(path);
+    ADD_FAILURE() << "the damaged table was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/events/outflow"), std::string::npos) << e.what();
+    // Caught by the checksum of the stored chunk, not left to chance in the decompressor.
+    EXPECT_NE(std::string(e.what()).find("Fletcher32 checksum"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_run(path), InputError);
+  EXPECT_EQ(read_attempt_events(path).size(), kRows2) << "the undamaged tables still read";
+}
+
 // Runs `body` in a child process that dies with _exit (no destructors, no HDF5 shutdown), like a killed run.
 template <class F>
 void in_killed_child(F body) {
