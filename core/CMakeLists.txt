@@ -2,6 +2,7 @@ add_library(sift_core
   src/attempt_stats.cpp
   src/case.cpp
   src/contact_time.cpp
+  src/cpu.cpp
   src/measured_csv.cpp
   src/run_file.cpp
   src/screen_design.cpp

@@ -30,6 +30,7 @@
 #include "sift/calibration/data_set.hpp"
 #include "sift/calibration/fit.hpp"
 #include "sift/calibration/least_squares.hpp"
+#include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/explore.hpp"
 #include "sift/core/run_file.hpp"
@@ -48,7 +49,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 struct ExploreOptions {
   std::string space_path, dir;
   bool json = false;
-  int threads = 0;     // 0: the machine's cores
+  int threads = 0;     // 0: one per idle core
   double poll_s = 30;  // progress line interval during a run
 };
 
@@ -445,8 +446,7 @@ void run_explore(const ExploreOptions& o) {
   std::error_code ec;
   for (const char* sub : {"/cases", "/runs", "/summaries"}) fs::create_directories(o.dir + sub, ec);
   if (ec) throw core::InputError("-o", o.dir, "a folder that can be created and written");
-  const int threads =
-      o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads : core::default_threads();
 
   std::vector<calibration::DesignData> data;
   for (const auto& f : s.data) {
@@ -607,7 +607,7 @@ void add_explore_command(CLI::App& app) {
   c->add_option("-o,--output", o->dir, "output folder")->required();
   c->add_flag("--json", o->json, "print one JSON document (what DIR/rounds.json holds)");
   c->add_option("--threads", o->threads,
-                "engine threads of each DEM run (default: the cores; kept on resume)");
+                "engine threads of each DEM run (default: one per idle core; kept on resume)");
   c->add_option("--progress-every", o->poll_s, "seconds between progress lines during a run (default 30)");
   c->callback([o] { run_explore(*o); });
 }

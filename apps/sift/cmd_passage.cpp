@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "sift/core/case.hpp"
+#include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
 #include "sift/dem/passage_probe.hpp"
@@ -24,7 +25,7 @@ struct PassageOptions {
   std::vector<double> diameters_mm;
   std::int64_t trials = 1000;
   std::int64_t seed = -1;  // -1: the case's run.seed
-  int threads = 0;         // 0: every hardware thread
+  int threads = 0;         // 0: one per idle core
   std::int64_t max_attempts = 20;
   double max_time_s = 1.0;
   bool static_deck = false, vertical = false, json = false;
@@ -62,7 +63,7 @@ void run_passage(const PassageOptions& o) {
   p.static_deck = o.static_deck;
   p.vertical = o.vertical;
   p.seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : c.run.seed;
-  p.threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  p.threads = o.threads > 0 ? o.threads : core::default_threads();
   p.max_attempts = static_cast<std::int32_t>(o.max_attempts);
   p.max_time_s = o.max_time_s;
 
@@ -166,7 +167,7 @@ void add_passage_command(CLI::App& app) {
   c->add_flag("--vertical", o->vertical, "gravity along the deck normal, no incline");
   c->add_option("--seed", o->seed, "random seed (default: the case's run.seed)");
   c->add_option("--threads", o->threads,
-                "threads running the trials (default: every hardware thread; results do not depend on it)");
+                "threads running the trials (default: one per idle core; results do not depend on it)");
   c->add_option("--max-attempts", o->max_attempts,
                 "stop a trial after this many failed attempts (default 20)");
   c->add_option("--max-time-s", o->max_time_s, "stop a trial this long after its release (default 1 s)");

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "sift/core/case.hpp"
+#include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/run_file.hpp"
 #include "sift/dem/screen_simulation.hpp"
@@ -21,16 +22,17 @@ namespace {
 
 struct SimulateOptions {
   std::string case_path, output;
-  int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads = 0;  // 0: core::default_threads(), one per idle core
   std::optional<std::uint64_t> seed;
   std::optional<double> end_time;
   bool resume = false;
   bool quiet = false;
 };
 
-void run(const SimulateOptions& o) {
-  if (o.threads < 1 || o.threads > 1024)
-    throw core::InputError("--threads", std::to_string(o.threads), "[1, 1024]");
+void run(SimulateOptions o) {
+  if (o.threads < 0 || o.threads > 1024)
+    throw core::InputError("--threads", std::to_string(o.threads), "[1, 1024], or 0 for one per idle core");
+  if (o.threads == 0) o.threads = core::default_threads();
   core::Case c = core::load_case(o.case_path);
   if (o.end_time) {
     if (!(*o.end_time > 0 && *o.end_time <= 1e6))
@@ -100,7 +102,8 @@ void add_simulate_command(CLI::App& app) {
   auto* c = app.add_subcommand("simulate", "Run the DEM of a screen case into an HDF5 run file");
   c->add_option("case", o->case_path, "case file (TOML)")->required();
   c->add_option("-o,--output", o->output, "run file to write (HDF5)")->required();
-  c->add_option("--threads", o->threads, "OpenMP threads (results are bit-identical for a given count)");
+  c->add_option("--threads", o->threads,
+                "OpenMP threads (results are bit-identical for a given count; default: one per idle core)");
   c->add_option("--seed", o->seed, "random seed (overrides run.seed)");
   c->add_option("--end-time", o->end_time, "simulated time to reach (s; overrides run.end_time_s)");
   c->add_flag("--resume", o->resume, "continue the run file from its last checkpoint");

@@ -32,6 +32,7 @@
 #include "sift/calibration/fit.hpp"
 #include "sift/calibration/fit_file.hpp"
 #include "sift/core/attempt_stats.hpp"
+#include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/measured_csv.hpp"
 #include "sift/core/run_file.hpp"
@@ -439,9 +440,8 @@ void run_study(const StudyOptions& o) {
   fs::create_directories(o.dir + "/runs", ec);
   if (ec) throw core::InputError("-o", o.dir, "a folder that can be created and written");
   const Ranks ranks = ranks_init();
-  // The ranks on one machine share its cores.
-  const int cores =
-      std::max(1, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) / ranks.local_size);
+  // The ranks on one machine share its idle cores.
+  const int cores = std::max(1, core::default_threads() / ranks.local_size);
   int concurrent = o.concurrent > 0 ? o.concurrent : st.concurrent_runs;
   // Separate single-thread runs use the cores at least as well as threads within a run (no barrier, no
   // serial feed or bookkeeping), and a busy core slows one of them instead of stalling every step of a

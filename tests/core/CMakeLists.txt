@@ -3,3 +3,4 @@ sift_add_test(test_attempt_stats test_attempt_stats.cpp LIBS sift_core LABELS un
 # The run-file test also opens the file with the HDF5 C API to compare datasets byte for byte.
 sift_add_test(test_run_file test_run_file.cpp LIBS sift_core hdf5::hdf5 LABELS unit)
 sift_add_test(test_censoring test_censoring.cpp LIBS sift_core LABELS unit)
+sift_add_test(test_cpu test_cpu.cpp LIBS sift_core LABELS unit)

@@ -181,7 +181,7 @@ TEST_F(Simulate, BadInputExitsWithTwo) {
   std::stringstream ss;
   ss << err.rdbuf();
   EXPECT_NE(ss.str().find("deck.bar_x_mm"), std::string::npos) << ss.str();
-  EXPECT_EQ(sift("simulate tiny.toml -o x.h5 --threads 0"), 2);
+  EXPECT_EQ(sift("simulate tiny.toml -o x.h5 --threads -1"), 2);  // 0 is the default: one per idle core
   EXPECT_EQ(sift("attempts missing.h5"), 2);
 }
 
