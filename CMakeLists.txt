@@ -6,6 +6,14 @@ option(SIFT_MPI "Spread independent cases over MPI ranks" OFF)
 option(SIFT_NATIVE "Optimise for the build machine (-march=native)" ON)
 option(SIFT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SIFT_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+# Warnings as errors: scripts/test.sh (and so CI) builds with it, so that a new warning fails the build
+# instead of scrolling past; off by default, so that a user with another compiler version still builds.
+option(SIFT_WERROR "Treat compiler warnings as errors (-Werror)" OFF)
+# Sanitizer builds (docs/testing.md): the test suite under AddressSanitizer with UndefinedBehaviorSanitizer
+# ("address,undefined") or under ThreadSanitizer ("thread"; the two cannot be combined). Only these two
+# values are checked by scripts/test.sh, so only they are accepted.
+set(SIFT_SANITIZE "" CACHE STRING "Sanitizers to build with: empty (none), address,undefined, or thread")
+set_property(CACHE SIFT_SANITIZE PROPERTY STRINGS "" "address,undefined" "thread")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -18,6 +26,22 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(SIFT_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(SIFT_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(NOT SIFT_SANITIZE STREQUAL "")
+  if(NOT SIFT_SANITIZE STREQUAL "address,undefined" AND NOT SIFT_SANITIZE STREQUAL "thread")
+    message(FATAL_ERROR "SIFT_SANITIZE is \"${SIFT_SANITIZE}\"; allowed: \"\" (no sanitizer), "
+                        "\"address,undefined\" or \"thread\"")
+  endif()
+  # -fno-omit-frame-pointer: whole stack traces in the reports. -fno-sanitize-recover=all: the first
+  # finding ends the process with an error, so that a test fails on it (UBSan would otherwise print and
+  # go on, and the test would pass). -O1 -g (after the build type's -O3/-O2, so it wins): the sanitizers'
+  # usual level, fast enough for the DEM tests and still with exact line numbers. The flags go to the
+  # link too: the sanitizer's run-time library is linked by the compiler driver.
+  add_compile_options(-fsanitize=${SIFT_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all -O1 -g)
+  add_link_options(-fsanitize=${SIFT_SANITIZE})
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
