@@ -249,8 +249,13 @@ CliRun run_sift(const fs::path& dir, const std::string& args) {
   return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
 }
 
+// Appended piece by piece: GCC 12 at -O3 reports a bogus -Wrestrict for `"x" + std::string&&` (GCC bug
+// 105329), which -Werror builds (SIFT_WERROR) turn into an error.
 std::string q(const fs::path& p) {
-  return "\"" + p.string() + "\"";
+  std::string s = "\"";
+  s += p.string();
+  s += '"';
+  return s;
 }
 
 }  // namespace

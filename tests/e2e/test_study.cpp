@@ -129,7 +129,9 @@ TEST_F(Study, KilledStudyResumesWithoutRedoingFinishedRuns) {
   const bool killed = WIFSIGNALED(status);
   ASSERT_EQ(sift("study study.toml -o cut"), 0) << text("err.txt");
   const std::string log = text("err.txt");
-  if (killed) EXPECT_NE(log.find("finished before"), std::string::npos) << log;
+  if (killed) {
+    EXPECT_NE(log.find("finished before"), std::string::npos) << log;
+  }
   // Same tables as the uninterrupted study (the per-class statistics; wall times differ).
   for (const char* n : {"tiny-seed7", "tiny-seed8", "slot-seed7"}) {
     auto a = json(std::string("whole/summaries/") + n + ".json");
