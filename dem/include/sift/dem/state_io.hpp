@@ -76,6 +76,8 @@ class StateReader {
  private:
   void take(void* out, std::size_t n) {
     if (pos_ + n > b_.size()) throw std::runtime_error("checkpoint: truncated state");
+    // An empty vector's data() may be null, and memcpy with a null pointer is undefined even for 0 bytes.
+    if (n == 0) return;
     std::memcpy(out, b_.data() + pos_, n);
     pos_ += n;
   }
