@@ -55,6 +55,27 @@ find_package(tomlplusplus CONFIG REQUIRED)
 if(SIFT_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
+if(SIFT_SANITIZE STREQUAL "thread" AND SIFT_OPENMP)
+  # ThreadSanitizer knows only the synchronisation it sees in instrumented code. GCC's libgomp is not
+  # instrumented, so its barriers and reductions look like data races (false reports on every parallel
+  # region). LLVM's OpenMP run time (libomp, which clang links) comes with Archer, an OMPT tool that tells
+  # TSan about OpenMP's barriers, reductions, critical sections and tasks. So a TSan build with OpenMP is a
+  # clang build, and its tests load libarcher through OMP_TOOL_LIBRARIES (tests/CMakeLists.txt).
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SIFT_SANITIZE=thread with SIFT_OPENMP=ON needs clang and LLVM's OpenMP (libomp with its "
+                        "Archer tool; GCC's libgomp gives false ThreadSanitizer reports), and the C++ compiler "
+                        "is ${CMAKE_CXX_COMPILER_ID}: configure with -DCMAKE_C_COMPILER=clang "
+                        "-DCMAKE_CXX_COMPILER=clang++ (scripts/setup.sh installs Debian's clang and libomp-dev)")
+  endif()
+  # Archer lies beside the libomp that clang links (Debian: /usr/lib/llvm-14/lib, package libomp-14-dev).
+  get_filename_component(sift_omp_dir "${OpenMP_omp_LIBRARY}" DIRECTORY)
+  find_library(SIFT_ARCHER_LIBRARY NAMES archer HINTS "${sift_omp_dir}")
+  if(NOT SIFT_ARCHER_LIBRARY)
+    message(FATAL_ERROR "SIFT_SANITIZE=thread: LLVM's Archer (libarcher.so) was not found beside libomp "
+                        "(${OpenMP_omp_LIBRARY}); install Debian's libomp-dev, or set SIFT_ARCHER_LIBRARY")
+  endif()
+  message(STATUS "ThreadSanitizer with OpenMP: the tests load ${SIFT_ARCHER_LIBRARY}")
+endif()
 if(SIFT_MPI)
   find_package(MPI COMPONENTS CXX)
   if(NOT MPI_CXX_FOUND)

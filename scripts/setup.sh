@@ -2,6 +2,9 @@
 # Installs every Debian package that sift's build, tests and demo need.
 # Idempotent: only packages that are missing are installed.
 # Set SIFT_WITH_CHROMIUM=1 to also install the headless browser used by the report test.
+# clang-format: the format check (scripts/check_format.sh). clang, its sanitizer run times
+# (libclang-rt-dev: not pulled in without recommends) and LLVM's OpenMP with Archer (libomp-dev): the
+# ThreadSanitizer build (docs/testing.md).
 set -euo pipefail
 
 packages=(
@@ -11,6 +14,8 @@ packages=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   gnuplot-nox
   libopenmpi-dev openmpi-bin
+  clang-format
+  clang libclang-rt-dev libomp-dev
 )
 if [[ "${SIFT_WITH_CHROMIUM:-0}" == "1" ]]; then
   packages+=(chromium)
