@@ -96,7 +96,7 @@ void Engine::rebuild() {
   list_.build(particles_, config_.box, config_.skin, threads_);
   list_.restore_pairs(carried_, new_of_old_);
 
-  // Ghost slots per thread: the j beyond the thread's range that its pairs reach.
+  // Ghost slots per thread: the j outside the thread's range that its pairs reach.
   for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
   dirty_ = false;
   pruned_valid_ = false;  // entries are numbered anew

@@ -7,7 +7,7 @@
 namespace sift::dem {
 
 NeighborList::Grid NeighborList::make_grid(const Particles& p, std::span<const std::uint8_t> dead,
-                                           const Periodicity& box, double skin, double max_radius) const {
+                                           const Periodicity& box, double min_cell) const {
   double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                   std::numeric_limits<double>::max()};
   double hi[3] = {-lo[0], -lo[1], -lo[2]};
@@ -36,9 +36,9 @@ NeighborList::Grid NeighborList::make_grid(const Particles& p, std::span<const s
       hi[d] = 1e-3;
     }
   }
-  // Cells at least as large as the longest interaction (two largest radii plus the skin), enlarged when
-  // a few stray particles would make the grid much larger than the particle count.
-  double cell = 2.0 * max_radius + skin;
+  // Cells at least min_cell, enlarged when a few stray particles would make the grid much larger than the
+  // particle count.
+  double cell = min_cell;
   const double limit = 4.0 * static_cast<double>(p.size()) + 64.0;
   for (;;) {
     double total = 1;
@@ -71,9 +71,11 @@ int NeighborList::cell_of(const Grid& g, const Vec3& x) const {
 
 void NeighborList::spatial_order(const Particles& p, std::span<const std::uint8_t> dead,
                                  const Periodicity& box, double skin, std::vector<std::uint32_t>& order) {
+  // Ordering cells as large as the longest interaction: the spheres of one cell and its neighbours are
+  // then close in memory for every size.
   double rmax = 0;
   for (double r : p.radius) rmax = std::max(rmax, r);
-  const Grid g = make_grid(p, dead, box, skin, rmax);
+  const Grid g = make_grid(p, dead, box, 2.0 * rmax + skin);
   const int ncell = g.n[0] * g.n[1] * g.n[2];
   const std::size_t n = p.size();
   cell_.resize(n);
@@ -92,9 +94,13 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
   ++builds_;
   skin_ = skin;
   const std::size_t n = p.size();
-  double rmax = 0;
-  for (double r : p.radius) rmax = std::max(rmax, r);
-  const Grid g = make_grid(p, {}, box, skin, rmax);
+  // Cells as large as the shortest interaction (two smallest radii plus the skin), searched as far as each
+  // sphere reaches (docs/performance.md, "Polydisperse cell search"): in a bed of 1-5 mm spheres cells
+  // sized for two 5 mm spheres hold dozens of 1 mm ones, and every sphere tested all of 27 such cells.
+  double rmin = std::numeric_limits<double>::max();
+  for (double r : p.radius) rmin = std::min(rmin, r);
+  if (n == 0) rmin = 0;
+  const Grid g = make_grid(p, {}, box, 2.0 * rmin + skin);
   const int ncell = g.n[0] * g.n[1] * g.n[2];
   cell_.resize(n);
   cell_count_.assign(ncell, 0);
@@ -110,23 +116,35 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
     for (std::size_t i = 0; i < n; ++i) members[fill[cell_[i]]++] = static_cast<std::uint32_t>(i);
   }
 
-  // Neighbouring cells along each axis, without repeats when a periodic axis has fewer than 3 cells.
-  auto axis_neighbors = [&](int d, int k, int out[3]) {
-    int count = 0;
-    for (int o = -1; o <= 1; ++o) {
+  // The cells within `reach` of cell k along axis d, each once (a periodic axis of few cells would
+  // otherwise repeat them), with the gap between the two cells along d (0 for k and its neighbours).
+  struct AxisCell {
+    int m;
+    double gap;
+  };
+  auto axis_cells = [&](int d, int k, double reach, std::vector<AxisCell>& out) {
+    out.clear();
+    const bool per = d < 2 && g.periodic[d];
+    const int span = static_cast<int>(std::ceil(reach / g.size[d]));
+    if (per && 2 * span + 1 >= g.n[d]) {  // the whole periodic axis, each cell at its nearest image
+      for (int m = 0; m < g.n[d]; ++m) {
+        const int o = std::min((m - k + g.n[d]) % g.n[d], (k - m + g.n[d]) % g.n[d]);
+        out.push_back({m, std::max(0, o - 1) * g.size[d]});
+      }
+      return;
+    }
+    for (int o = -span; o <= span; ++o) {
       int m = k + o;
-      const bool per = d < 2 && g.periodic[d];
       if (per)
         m = (m + g.n[d]) % g.n[d];
       else if (m < 0 || m >= g.n[d])
         continue;
-      bool seen = false;
-      for (int q = 0; q < count; ++q) seen |= out[q] == m;
-      if (!seen) out[count++] = m;
+      out.push_back({m, std::max(0, std::abs(o) - 1) * g.size[d]});
     }
-    return count;
   };
 
+  // Each pair is found by, and listed under, its larger sphere (equal radii: the smaller slot), which
+  // searches only as far as a partner no larger than itself can be: 2 R_i + skin.
   // Rows are independent: each thread builds those of a contiguous range of spheres into its own part,
   // and the parts are joined in order, so the list is the same for any thread count.
   offsets_.assign(n + 1, 0);
@@ -136,26 +154,34 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
   for (int t = 0; t < parts; ++t) {
     std::vector<std::uint32_t>& out = parts_[static_cast<std::size_t>(t)];
     out.clear();
+    std::vector<AxisCell> ax, ay, az;
     const std::size_t lo = n * t / parts, hi = n * (t + 1) / parts;
     for (std::size_t i = lo; i < hi; ++i) {
       const int c = cell_[i];
       const int cx = c % g.n[0], cz = (c / g.n[0]) % g.n[2], cy = c / (g.n[0] * g.n[2]);
-      int nx[3], ny[3], nz[3];
-      const int kx = axis_neighbors(0, cx, nx), ky = axis_neighbors(1, cy, ny),
-                kz = axis_neighbors(2, cz, nz);
-      const std::size_t first = out.size();
       const double ri = p.radius[i];
-      for (int a = 0; a < kz; ++a)
-        for (int b = 0; b < ky; ++b)
-          for (int e = 0; e < kx; ++e) {
-            const int cell = (ny[b] * g.n[2] + nz[a]) * g.n[0] + nx[e];
+      const double reach = 2.0 * ri + skin;
+      axis_cells(0, cx, reach, ax);
+      axis_cells(1, cy, reach, ay);
+      axis_cells(2, cz, reach, az);
+      const std::size_t first = out.size();
+      const Vec3 xi = p.x[i];
+      for (const AxisCell& b : ay)
+        for (const AxisCell& a : az) {
+          const double gap2 = b.gap * b.gap + a.gap * a.gap;
+          if (gap2 >= reach * reach) continue;
+          for (const AxisCell& e : ax) {
+            if (gap2 + e.gap * e.gap >= reach * reach) continue;  // no point of that cell is in reach
+            const int cell = (b.m * g.n[2] + a.m) * g.n[0] + e.m;
             for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
               const std::uint32_t j = members[s];
-              if (j <= i) continue;
-              const double cut = ri + p.radius[j] + skin;
-              if (norm2(box.wrap(p.x[i] - p.x[j])) < cut * cut) out.push_back(j);
+              const double rj = p.radius[j];
+              if (rj > ri || (rj == ri && j <= i)) continue;  // listed under j, or i itself
+              const double cut = ri + rj + skin;
+              if (norm2(box.wrap(xi - p.x[j])) < cut * cut) out.push_back(j);
             }
           }
+        }
       std::sort(out.begin() + first, out.end());                 // ascending j: history lookup by bisection
       offsets_[i + 1] = static_cast<std::uint32_t>(out.size());  // within the part; shifted below
     }
@@ -167,14 +193,16 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
     total += parts_[static_cast<std::size_t>(t)].size();
   }
   neighbor_.resize(total);
+  owner_.resize(neighbor_.size());
+  // Joined on the threads too: filling the owners row by row costs a mispredicted loop exit per row.
+#pragma omp parallel for num_threads(parts) schedule(static, 1)
   for (int t = 0; t < parts; ++t) {
-    const std::size_t lo = n * t / parts;
+    const std::size_t lo = n * t / parts, hi = n * (t + 1) / parts;
     const auto& part = parts_[static_cast<std::size_t>(t)];
     std::copy(part.begin(), part.end(), neighbor_.begin() + offsets_[lo]);
+    for (std::size_t i = lo; i < hi; ++i)
+      for (std::uint32_t k = offsets_[i]; k < offsets_[i + 1]; ++k) owner_[k] = static_cast<std::uint32_t>(i);
   }
-  owner_.resize(neighbor_.size());
-  for (std::size_t i = 0; i < n; ++i)
-    std::fill(owner_.begin() + offsets_[i], owner_.begin() + offsets_[i + 1], static_cast<std::uint32_t>(i));
   history_.assign(neighbor_.size(), {});
   touching_.assign(neighbor_.size(), 0);
   x_build_.assign(p.x.begin(), p.x.end());
@@ -190,20 +218,26 @@ void NeighborList::touching_pairs(std::vector<TouchingPair>& out) const {
 
 void NeighborList::restore_pairs(std::span<const TouchingPair> pairs,
                                  std::span<const std::uint32_t> new_of_old) {
-  for (const TouchingPair& e : pairs) {
-    std::uint32_t a = new_of_old[e.i], b = new_of_old[e.j];
-    if (a == kRemoved || b == kRemoved) continue;
-    Vec3 xi = e.xi;
-    if (a > b) {  // the pair is now stored under the other sphere: its displacement is the opposite
-      std::swap(a, b);
-      xi = -xi;
-    }
+  // The entry of b in row a, or none.
+  auto find = [&](std::uint32_t a, std::uint32_t b) -> std::ptrdiff_t {
     const auto begin = neighbor_.begin() + offsets_[a], end = neighbor_.begin() + offsets_[a + 1];
     const auto it = std::lower_bound(begin, end, b);
-    if (it != end && *it == b) {
-      const auto slot = static_cast<std::size_t>(it - neighbor_.begin());
-      history_[slot].xi = xi;
-      touching_[slot] = 1;
+    return it != end && *it == b ? it - neighbor_.begin() : -1;
+  };
+  for (const TouchingPair& e : pairs) {
+    const std::uint32_t a = new_of_old[e.i], b = new_of_old[e.j];
+    if (a == kRemoved || b == kRemoved) continue;
+    // Renumbering can move the pair into b's row (equal radii, now in the other slot order); its
+    // displacement is then the opposite one.
+    std::ptrdiff_t slot = find(a, b);
+    Vec3 xi = e.xi;
+    if (slot < 0) {
+      slot = find(b, a);
+      xi = -xi;
+    }
+    if (slot >= 0) {
+      history_[static_cast<std::size_t>(slot)].xi = xi;
+      touching_[static_cast<std::size_t>(slot)] = 1;
     }
   }
 }

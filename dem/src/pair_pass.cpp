@@ -11,7 +11,7 @@ void PairScratch::find_ghosts(const NeighborList& list, std::size_t lo, std::siz
   ghost_slot.clear();
   for (std::size_t i = lo; i < hi; ++i)
     for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k)
-      if (nbr[k] >= hi) ghost_slot.push_back(nbr[k]);
+      if (nbr[k] < lo || nbr[k] >= hi) ghost_slot.push_back(nbr[k]);
   std::sort(ghost_slot.begin(), ghost_slot.end());
   ghost_slot.erase(std::unique(ghost_slot.begin(), ghost_slot.end()), ghost_slot.end());
   ghost_load.assign(ghost_slot.size(), Load{});
@@ -99,17 +99,17 @@ std::int64_t PairPass::run(PairScratch& s, std::size_t lo, std::size_t hi, doubl
       q.r2[queued] = ch.r2[e];
       q.reach[queued] = ch.reach[e];
       if (++queued == PairScratch::Queue::kCapacity) {
-        flush(s, queued, hi);
+        flush(s, queued, lo, hi);
         queued = 0;
       }
     }
   }
-  flush(s, queued, hi);
+  flush(s, queued, lo, hi);
   return contacts;
 }
 
 // Resolves the queued pairs and adds their loads: sphere i's own slot, and j's own slot or ghost.
-void PairPass::flush(PairScratch& s, int count, std::size_t hi) const {
+void PairPass::flush(PairScratch& s, int count, std::size_t lo, std::size_t hi) const {
   PairScratch::Queue& q = s.queue;
   ContactBatch& b = s.batch;
   if (count == 0) return;
@@ -156,7 +156,7 @@ void PairPass::flush(PairScratch& s, int count, std::size_t hi) const {
     s.deepest.check(b.overlap[c], std::min(ri, rj), i, j, false);
     load[i] += r.load_on(+1.0, ri);
     const Load lj = r.load_on(-1.0, rj);
-    if (j < hi) {
+    if (j >= lo && j < hi) {
       load[j] += lj;
     } else {
       const auto it = std::lower_bound(s.ghost_slot.begin(), s.ghost_slot.end(), j);

@@ -14,7 +14,7 @@ namespace sift::dem {
 
 /// One thread's working memory for the pair pass, kept between steps so that no step allocates.
 struct PairScratch {
-  // Ghost loads: the sorted slots beyond the thread's range that its pairs touch, and their loads, added
+  // Ghost loads: the sorted slots outside the thread's range that its pairs touch, and their loads, added
   // to the spheres in a fixed order after the pass (no atomics, bit-identical for a thread count).
   std::vector<std::uint32_t> ghost_slot;
   std::vector<Load> ghost_load;
@@ -60,7 +60,7 @@ struct PairPass {
   std::int64_t run(PairScratch& s, std::size_t lo, std::size_t hi, double prune_skin) const;
 
  private:
-  void flush(PairScratch& s, int count, std::size_t hi) const;  // resolves the first `count` queued pairs
+  void flush(PairScratch& s, int count, std::size_t lo, std::size_t hi) const;  // resolves the first `count` queued pairs
 };
 
 }  // namespace sift::dem

@@ -95,10 +95,7 @@ std::int64_t PerforatedDeck::hole_at(double x, double y) const {
   return static_cast<std::int64_t>(j) * nx_ + i;
 }
 
-int PerforatedDeck::touches(const Vec3& centre, double radius, DeckTouch* out) const {
-  // Most of a bed is higher than one radius above the top face: no feature can touch it there (every
-  // plate point has z <= 0, the back wall needs y < R, the discharge edge y > L). Decided first, in O(1).
-  if (centre.z >= radius && centre.y >= radius && centre.y <= length_) return 0;
+int PerforatedDeck::touches_near(const Vec3& centre, double radius, DeckTouch* out) const {
   // A non-finite input would reach floor() -> int conversions (undefined behaviour) and make NaN normals.
   if (!(radius > 0.0) || !std::isfinite(centre.x + centre.y + centre.z + radius)) return 0;
   double x = centre.x;

@@ -179,7 +179,7 @@ void ScreenSimulation::record_outflow() {
         buf.leaving.push_back({i, core::OutflowKind::kUndersize, x.y});
       } else if (x.y > length) {  // over the discharge end: oversize
         buf.leaving.push_back({i, core::OutflowKind::kOversize, x.y});
-      } else {
+      } else if (tracker_.watches(p.id[i], x.z - r)) {
         const bool near_deck = x.z - r <= tracker_.gap(r);  // within the attempt gap of the top plane
         const std::int64_t hole = near_deck ? deck_.hole_at(x.x, x.y) : -1;
         tracker_.observe(t, p.id[i], p.size_class[i], x, p.v[i] - vdeck, r, hole, buf.attempts);

@@ -34,6 +34,11 @@ class AttemptTracker {
   void observe(double time, std::uint64_t id, std::int32_t size_class, const Vec3& x, const Vec3& v,
                double radius, std::int64_t hole, std::vector<AttemptEvent>& done);
 
+  /// Whether observe() can change anything for particle `id` whose lowest point is `lowest` above the top
+  /// plane: only when it touches the plane or is in an attempt. Most spheres of a bed are neither at any
+  /// step; the screen's bookkeeping skips them (and their hole lookup) on this test.
+  bool watches(std::uint64_t id, double lowest) const { return lowest <= 0.0 || in_attempt(id); }
+
   /// The particle passed through the deck: its open attempt (or a new one, if it fell through without
   /// ever being seen at the top plane) ends as a pass. Returns the number of attempts it made.
   std::int32_t passed(double time, std::uint64_t id, std::vector<AttemptEvent>& done);
@@ -45,11 +50,15 @@ class AttemptTracker {
   /// Makes room for the states of ids below `ids`: observe() then adds none, and calls for distinct ids
   /// may run concurrently.
   void reserve(std::uint64_t ids) {
-    if (ids > state_.size()) state_.resize(ids);
+    if (ids > state_.size()) {
+      state_.resize(ids);
+      open_.resize(ids);
+      hole_.resize(ids, -1);
+    }
   }
 
   std::int32_t attempts(std::uint64_t id) const { return id < state_.size() ? state_[id].attempts : 0; }
-  bool in_attempt(std::uint64_t id) const { return id < state_.size() && state_[id].open; }
+  bool in_attempt(std::uint64_t id) const { return id < open_.size() && open_[id] != 0; }
 
   /// Checkpoint support: the whole state as plain rows.
   struct State {
@@ -59,17 +68,29 @@ class AttemptTracker {
     std::uint8_t open = 0;
   };
   std::span<const State> state() const { return state_; }
-  void restore(std::span<const State> s) { state_.assign(s.begin(), s.end()); }
+  void restore(std::span<const State> s);
 
  private:
   State& at(std::uint64_t id) {
-    if (id >= state_.size()) state_.resize(id + 1);
+    if (id >= state_.size()) reserve(id + 1);
     return state_[id];
+  }
+  void set_open(State& s, std::uint64_t id, bool open) {
+    s.open = open ? 1 : 0;
+    open_[id] = s.open;
+  }
+  void set_hole(State& s, std::uint64_t id, std::int64_t hole) {
+    s.hole = hole;
+    hole_[id] = hole;
   }
   void open(State& s, double time, std::uint64_t id, std::int32_t size_class, const Vec3& x, const Vec3& v,
             std::int64_t hole);
   double gap_fraction_;
   std::vector<State> state_;
+  // Dense copies of state_[id].open and .hole: the tests most observations end at, without touching
+  // the ~100-byte states (ids are in no order of the slots, so each state is a cache miss).
+  std::vector<std::uint8_t> open_;
+  std::vector<std::int64_t> hole_;
 };
 
 }  // namespace sift::dem

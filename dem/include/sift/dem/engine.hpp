@@ -3,8 +3,8 @@
 // and against a deck, integrated with velocity Verlet for translation and rotation.
 //
 // Parallel design: the particle slots (sorted by cell, Y slowest) are cut into one contiguous range per
-// thread. A thread computes the pairs (i, j > i) of its own i and writes both spheres' loads directly
-// when j is in its range; loads on the few j beyond it (pairs across the boundary between slabs) go to
+// thread. A thread computes the pairs listed in the rows of its own i and writes both spheres' loads
+// directly when j is in its range; loads on the few j outside it (pairs across slab boundaries) go to
 // the thread's small ghost buffer, added in a fixed order after the loop. No atomics, no data races,
 // and bit-identical results for a given thread count.
 // The force evaluation is two passes, private to the engine: the pair pass (dem/src/pair_pass.hpp) and

@@ -1,7 +1,7 @@
 #pragma once
-// Verlet neighbour lists built from linked cells. A half list: each pair (i, j) appears once, under
-// i < j, with what the pair loop needs per entry (j, whether the pair touches, the contact's tangential
-// history). Built when some particle has moved more than half the skin since the last build;
+// Verlet neighbour lists built from linked cells. A half list: each pair appears once, in the row of its
+// larger sphere (of two equal ones, the smaller slot), with what the pair loop needs per entry (the other
+// sphere j, whether the pair touches, the contact's tangential history). Built when some particle has moved more than half the skin since the last build;
 // histories of touching pairs are carried into the new list, through any reordering of the particles.
 #include <cmath>
 #include <cstdint>
@@ -86,8 +86,9 @@ class NeighborList {
     int n[3];
     bool periodic[2];
   };
-  Grid make_grid(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box, double skin,
-                 double max_radius) const;
+  Grid make_grid(const Particles& p, std::span<const std::uint8_t> dead, const Periodicity& box,
+                 double min_cell) const;
+
   int cell_of(const Grid& g, const Vec3& x) const;
 
   std::vector<std::uint32_t> offsets_, neighbor_, owner_;

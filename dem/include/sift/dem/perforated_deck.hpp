@@ -29,7 +29,13 @@ class PerforatedDeck {
   /// is then the effective xi_n of that share. Holes count along Y only if they end strictly before L (a
   /// bar of positive width closes the plate). A centre behind the back wall (y < 0) sees the plate as if
   /// it went on into the wall; one past the discharge end (y > L) sees only the discharge edge.
-  int touches(const Vec3& centre, double radius, DeckTouch* out) const;
+  int touches(const Vec3& centre, double radius, DeckTouch* out) const {
+    // Most of a bed is higher than one radius above the top face: no feature can touch it there (every
+    // plate point has z <= 0, the back wall needs y < R, the discharge edge y > L). Decided inline, as
+    // the deck pass asks for every sphere at every step.
+    if (centre.z >= radius && centre.y >= radius && centre.y <= length_) return 0;
+    return touches_near(centre, radius, out);
+  }
 
   /// Index of the hole whose column contains (x, y) (x in [0, width)), or -1 over solid plate or off
   /// the plate. Hole indices are j * holes_x + i.
@@ -56,6 +62,7 @@ class PerforatedDeck {
   }
 
  private:
+  int touches_near(const Vec3& centre, double radius, DeckTouch* out) const;  // touches() below z = R
   double ax_, ay_, bar_x_, bar_y_, pitch_x_, pitch_y_;
   double width_, length_, thickness_;
   int nx_, ny_;
