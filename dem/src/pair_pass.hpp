@@ -60,7 +60,8 @@ struct PairPass {
   std::int64_t run(PairScratch& s, std::size_t lo, std::size_t hi, double prune_skin) const;
 
  private:
-  void flush(PairScratch& s, int count, std::size_t lo, std::size_t hi) const;  // resolves the first `count` queued pairs
+  // Resolves the first `count` queued pairs of the rows [lo, hi).
+  void flush(PairScratch& s, int count, std::size_t lo, std::size_t hi) const;
 };
 
 }  // namespace sift::dem

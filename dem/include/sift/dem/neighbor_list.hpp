@@ -1,8 +1,9 @@
 #pragma once
 // Verlet neighbour lists built from linked cells. A half list: each pair appears once, in the row of its
 // larger sphere (of two equal ones, the smaller slot), with what the pair loop needs per entry (the other
-// sphere j, whether the pair touches, the contact's tangential history). Built when some particle has moved more than half the skin since the last build;
-// histories of touching pairs are carried into the new list, through any reordering of the particles.
+// sphere j, whether the pair touches, the contact's tangential history). Built when some particle has moved
+// more than half the skin since the last build; histories of touching pairs are carried into the new list,
+// through any reordering of the particles.
 #include <cmath>
 #include <cstdint>
 #include <span>
