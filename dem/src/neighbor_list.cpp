@@ -37,9 +37,10 @@ NeighborList::Grid NeighborList::make_grid(const Particles& p, std::span<const s
     }
   }
   // Cells at least min_cell, enlarged when a few stray particles would make the grid much larger than the
-  // particle count.
+  // particle count: at most 16 cells per particle (64 bytes of cell starts; a screen's bed with the empty
+  // space above it needs about 9 at 2 R_min + skin, and each halving of the candidates pays for it).
   double cell = min_cell;
-  const double limit = 4.0 * static_cast<double>(p.size()) + 64.0;
+  const double limit = 16.0 * static_cast<double>(p.size()) + 64.0;
   for (;;) {
     double total = 1;
     for (int d = 0; d < 3; ++d) {
@@ -102,19 +103,18 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
   if (n == 0) rmin = 0;
   const Grid g = make_grid(p, {}, box, 2.0 * rmin + skin);
   const int ncell = g.n[0] * g.n[1] * g.n[2];
+  // Particles grouped by cell (ascending slot within a cell) with one array of ncell + 1 entries, the
+  // grid being fine: counts, then their running sum (each cell's end), then filled backwards from the ends.
   cell_.resize(n);
-  cell_count_.assign(ncell, 0);
+  cell_start_.assign(ncell + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     cell_[i] = cell_of(g, p.x[i]);
-    ++cell_count_[cell_[i]];
+    ++cell_start_[cell_[i]];
   }
-  cell_start_.assign(ncell + 1, 0);
-  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] = cell_start_[c] + cell_count_[c];
-  std::vector<std::uint32_t> members(n);  // particles grouped by cell
-  {
-    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[cell_[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  for (int c = 1; c <= ncell; ++c) cell_start_[c] += cell_start_[c - 1];
+  members_.resize(n);
+  const std::uint32_t* __restrict members = members_.data();
+  for (std::size_t i = n; i-- > 0;) members_[--cell_start_[cell_[i]]] = static_cast<std::uint32_t>(i);
 
   // The cells within `reach` of cell k along axis d, each once (a periodic axis of few cells would
   // otherwise repeat them), with the gap between the two cells along d (0 for k and its neighbours).
@@ -247,7 +247,7 @@ std::size_t NeighborList::memory_bytes() const {
          (neighbor_.capacity() + owner_.capacity()) * sizeof(std::uint32_t) +
          history_.capacity() * sizeof(TangentialHistory) + touching_.capacity() +
          x_build_.capacity() * sizeof(Vec3) +
-         (cell_start_.capacity() + cell_count_.capacity()) * sizeof(std::uint32_t) +
+         (cell_start_.capacity() + cell_count_.capacity() + members_.capacity()) * sizeof(std::uint32_t) +
          cell_.capacity() * sizeof(int) + [&] {
            std::size_t b = 0;
            for (const auto& part : parts_) b += part.capacity() * sizeof(std::uint32_t);

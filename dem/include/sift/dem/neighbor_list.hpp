@@ -99,7 +99,7 @@ class NeighborList {
   double skin_ = 0;
   std::size_t builds_ = 0;
   // scratch reused across builds
-  std::vector<std::uint32_t> cell_start_, cell_count_;
+  std::vector<std::uint32_t> cell_start_, cell_count_, members_;
   std::vector<int> cell_;
   std::vector<std::vector<std::uint32_t>> parts_;  // per thread: its rows' entries
 };
