@@ -81,6 +81,7 @@ void Engine::rebuild() {
     dead_.assign(particles_.size(), 0);
     dead_count_ = 0;
     dirty_ = false;
+    set_ranges();
     return;
   }
   const std::size_t n = particles_.size();
@@ -96,10 +97,38 @@ void Engine::rebuild() {
   list_.build(particles_, config_.box, config_.skin, threads_);
   list_.restore_pairs(carried_, new_of_old_);
 
+  set_ranges();
   // Ghost slots per thread: the j outside the thread's range that its pairs reach.
   for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
   dirty_ = false;
   pruned_valid_ = false;  // entries are numbered anew
+}
+
+// The force pass costs a sphere more the more list entries it heads and deck features it touches: a
+// deep bed at the feed end is pair work, the thin bed at the discharge deck work. Equal slot counts left
+// one thread waiting for the other a tenth of the time in a screen run (docs/performance.md).
+void Engine::set_ranges() {
+  ranges_.assign(static_cast<std::size_t>(threads_) + 1, 0);
+  const std::size_t n = particles_.size();
+  ranges_.back() = n;
+  if (threads_ == 1 || n == 0) return;
+  constexpr std::uint64_t kSphere = 4, kDeckTouch = 8;  // relative to one list entry
+  const auto offsets = list_.offsets();
+  const bool listed = offsets.size() == n + 1;
+  std::uint64_t total = 0;
+  auto cost = [&](std::size_t i) {
+    return kSphere + (listed ? offsets[i + 1] - offsets[i] : 0) + kDeckTouch * particles_.deck_touches[i];
+  };
+  for (std::size_t i = 0; i < n; ++i) total += cost(i);
+  std::uint64_t sum = 0;
+  int t = 1;
+  for (std::size_t i = 0; i < n && t < threads_; ++i) {
+    sum += cost(i);
+    while (t < threads_ &&
+           sum * static_cast<std::uint64_t>(threads_) >= total * static_cast<std::uint64_t>(t))
+      ranges_[static_cast<std::size_t>(t++)] = i + 1;
+  }
+  for (; t < threads_; ++t) ranges_[static_cast<std::size_t>(t)] = n;
 }
 
 namespace {
@@ -136,7 +165,7 @@ void Engine::step() {
   int stale = 0, broken = 0;
   double max_v2 = 0;
   auto drift = [&](int t, int& stale_out, int& broken_out, double& max_v2_out) {
-    const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
+    const std::size_t lo = even_begin(t), hi = even_begin(t + 1);
     const Vec3 g = config_.gravity;
     const Periodicity box = config_.box;
     Vec3* __restrict x = particles_.x.data();

@@ -159,7 +159,6 @@ void ScreenSimulation::record_outflow() {
   tracker_.reserve(counters_.next_id);  // no state is added from the threads
   const int threads = engine_.config().threads;
   thread_buf_.resize(static_cast<std::size_t>(threads));
-  const std::size_t n = p.size();
 #pragma omp parallel num_threads(threads)
   {
 #ifdef _OPENMP
@@ -170,7 +169,7 @@ void ScreenSimulation::record_outflow() {
     ThreadBuffers& buf = thread_buf_[static_cast<std::size_t>(tid)];
     buf.attempts.clear();
     buf.leaving.clear();
-    const std::size_t lo = n * tid / threads, hi = n * (tid + 1) / threads;
+    const std::size_t lo = engine_.slot_range_begin(tid), hi = engine_.slot_range_begin(tid + 1);
     for (std::size_t i = lo; i < hi; ++i) {
       if (!engine_.alive(i)) continue;
       const Vec3 x = p.x[i] - shift;

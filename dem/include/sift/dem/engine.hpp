@@ -120,6 +120,10 @@ class Engine {
   /// How often the pruned pair list was made (see EngineConfig::prune_interval).
   std::int64_t prunings() const { return prunings_; }
   std::size_t neighbor_pairs() const { return list_.pairs(); }
+  /// Thread t's slots in the force pass, [slot_range_begin(t), slot_range_begin(t + 1)): balanced at each
+  /// rebuild by each sphere's contacts and list entries. Per-sphere work run on the engine's threads
+  /// (a screen's bookkeeping) balances best on the same ranges.
+  std::size_t slot_range_begin(int t) const { return range_begin(t); }
   std::size_t memory_bytes() const;
 
   /// The complete dynamic state (clock, particles with their loads and deck histories, pair histories),
@@ -139,7 +143,17 @@ class Engine {
   BlowUpFacts facts_of(std::size_t slot) const;
   [[noreturn]] void throw_non_finite() const;
   [[noreturn]] void throw_overlap(const OverlapWatch& w) const;
-  std::size_t range_begin(int t) const { return particles_.size() * t / threads_; }
+  // Slots [range_begin(t), range_begin(t + 1)) are thread t's in the force pass; the split is made at
+  // each rebuild from each sphere's work (set_ranges), so it is a function of the state alone and the
+  // results stay bit-identical for a thread count. Passes whose results do not depend on the split (the
+  // kick and drift, one sphere at a time) cut the slots evenly instead.
+  std::size_t range_begin(int t) const {
+    return ranges_.size() == static_cast<std::size_t>(threads_) + 1 && ranges_.back() == particles_.size()
+               ? ranges_[t]
+               : even_begin(t);
+  }
+  std::size_t even_begin(int t) const { return particles_.size() * t / threads_; }
+  void set_ranges();
 
   EngineConfig config_;
   Deck deck_;
@@ -163,6 +177,7 @@ class Engine {
 
   std::vector<ThreadScratch> scratch_;
   std::vector<std::uint32_t> order_, new_of_old_;
+  std::vector<std::size_t> ranges_;  // threads_ + 1 slot bounds of the force pass (set_ranges)
 };
 
 }  // namespace sift::dem
