@@ -8,6 +8,7 @@
 #include "pair_pass.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/blow_up.hpp"
+#include "sift/dem/slab_decomposition.hpp"
 #include "sift/dem/state_io.hpp"
 
 #ifdef _OPENMP
@@ -53,7 +54,15 @@ Engine::Engine(const EngineConfig& config, Deck deck) : config_(config), deck_(d
 }
 
 void Engine::add(const ParticleInit& p) {
+  if (slabs_) {  // ghosts fill the slots after the own ones until the rebuild, which takes it in
+    ParticleInit q = p;
+    if (!synced_) q.velocity -= (0.5 * config_.time_step) * config_.gravity;
+    pending_.push_back(q);
+    dirty_ = true;
+    return;
+  }
   particles_.add(p);
+  ++owned_;
   // Between steps velocities lag half a step (leapfrog) and the next step kicks by a whole dt: a sphere
   // added then gets its velocity of half a step earlier, v - g dt/2 in free flight (it is added without
   // contacts), so that it moves exactly as one present from the start would.
@@ -64,7 +73,7 @@ void Engine::add(const ParticleInit& p) {
 }
 
 void Engine::remove(std::size_t i) {
-  if (dead_[i]) return;
+  if (i >= owned_ || dead_[i]) return;
   dead_[i] = 1;
   ++dead_count_;
   // Park it far below everything, apart from other parked ones, so no pair can touch it until its slot
@@ -76,8 +85,13 @@ void Engine::remove(std::size_t i) {
 }
 
 void Engine::rebuild() {
+  if (slabs_) {
+    rebuild_decomposed();
+    return;
+  }
   if (config_.skip_pairs) {  // no list: only reclaim the dead slots, in place and in order
     particles_.compact(dead_);
+    owned_ = particles_.size();
     dead_.assign(particles_.size(), 0);
     dead_count_ = 0;
     dirty_ = false;
@@ -91,6 +105,7 @@ void Engine::rebuild() {
   for (std::size_t k = 0; k < live; ++k) new_of_old_[order_[k]] = static_cast<std::uint32_t>(k);
   order_.resize(live);  // dead slots were sorted last: drop them
   particles_.permute(order_);
+  owned_ = live;
   dead_.assign(live, 0);
   dead_count_ = 0;
   list_.touching_pairs(carried_);  // the histories to carry, before the list is rebuilt
@@ -102,6 +117,36 @@ void Engine::rebuild() {
   for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
   dirty_ = false;
   pruned_valid_ = false;  // entries are numbered anew
+}
+
+// A part of a decomposed engine (slab_decomposition.hpp): histories are carried by particle id, the
+// ghosts are dropped, spheres change owner, the own ones are sorted by cell, the new ghosts are mirrored
+// after them, and the list is built over both (without ghost-ghost pairs).
+void Engine::rebuild_decomposed() {
+  if (config_.skip_pairs) throw core::RuntimeFailure("a decomposed engine needs its pair list (skip_pairs)");
+  list_.touching_pairs(carried_);
+  id_pairs_.clear();
+  for (const auto& e : carried_) id_pairs_.push_back({particles_.id[e.i], particles_.id[e.j], e.xi});
+  particles_.for_each_array([&](auto& a) { a.resize(owned_); });  // the ghosts go
+  if (dead_.size() == owned_) particles_.compact(dead_);
+  for (const ParticleInit& q : pending_) {
+    particles_.add(q);
+    config_.box.wrap_position(particles_.x.back());
+  }
+  pending_.clear();
+  slabs_->migrate(particles_, id_pairs_);
+  list_.spatial_order(particles_, {}, config_.box, config_.skin, order_);
+  particles_.permute(order_);
+  owned_ = particles_.size();
+  slabs_->mirror(particles_, config_.skin);
+  dead_.assign(owned_, 0);
+  dead_count_ = 0;
+  list_.build(particles_, config_.box, config_.skin, threads_, owned_);
+  list_.restore_pairs_by_id(id_pairs_, particles_.id);
+  set_ranges();
+  for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
+  dirty_ = false;
+  pruned_valid_ = false;
 }
 
 // The force pass costs a sphere more the more list entries it heads and deck features it touches: a
@@ -150,7 +195,9 @@ void Engine::kick(std::size_t lo, std::size_t hi, double h) {
 }
 
 void Engine::step() {
-  if (dirty_ || (!config_.skip_pairs && list_.offsets().empty())) rebuild();
+  bool rebuild_now = dirty_ || (!config_.skip_pairs && list_.offsets().empty());
+  if (slabs_) rebuild_now = slabs_->transport().any(rebuild_now);  // a rebuild is collective
+  if (rebuild_now) rebuild();
   if (!forces_valid_) {
     for (auto& l : particles_.load) l.clear();
     compute_forces();
@@ -213,23 +260,28 @@ void Engine::step() {
   time_ += dt;
   ++steps_;
   if (broken) throw_non_finite();  // before a rebuild, whose cell search needs finite positions
+  rebuild_now = (stale && !config_.skip_pairs) || dirty_;  // without a list nothing goes stale
+  if (slabs_) {
+    rebuild_now = slabs_->transport().any(rebuild_now);
+    if (!rebuild_now) max_v2 = std::max(max_v2, slabs_->refresh(particles_));  // ghosts bound pruning too
+  }
   // No sphere has moved more than this since the pruned list was made: the fastest one's path bounds
   // all, plus what rounding of the positions can add (an ulp of a coordinate of up to ~20 m per step).
   max_speed_ = std::sqrt(max_v2);
   drift_since_prune_ += max_speed_ * dt + 4e-15;
-  if ((stale && !config_.skip_pairs) || dirty_) rebuild();  // without a list nothing goes stale
+  if (rebuild_now) rebuild();
   compute_forces();
 }
 
 void Engine::synchronize() {
   if (synced_ || !forces_valid_) return;
   if (threads_ == 1) {
-    kick(0, particles_.size(), 0.5 * config_.time_step);
+    kick(0, owned_, 0.5 * config_.time_step);
   } else {
 #pragma omp parallel num_threads(threads_)
     {
       const int t = thread_id();
-      kick(range_begin(t), range_begin(t + 1), 0.5 * config_.time_step);
+      kick(even_begin(t), even_begin(t + 1), 0.5 * config_.time_step);
     }
   }
   synced_ = true;
@@ -299,7 +351,8 @@ StepCounts Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, 
   const DeckPass<D> deck_pass{
       particles_,       dead_.data(),     deck, deck_displacement() + config_.deck_origin, deck_velocity(),
       config_.deck_law, config_.time_step};
-  counts.deck_contacts = deck_pass.run(s.deck, lo, hi);
+  // Own spheres only: a ghost's deck contacts are its owner's.
+  counts.deck_contacts = deck_pass.run(s.deck, std::min(lo, owned_), std::min(hi, owned_));
   return counts;
 }
 
@@ -317,7 +370,7 @@ void Engine::throw_non_finite() const {
   const auto finite = [](const Vec3& a) {
     return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
   };
-  for (std::size_t i = 0; i < particles_.size(); ++i)
+  for (std::size_t i = 0; i < owned_; ++i)
     if (!dead_[i] && !(finite(particles_.x[i]) && finite(particles_.v[i]) && finite(particles_.w[i]))) {
       BlowUpFacts f = facts_of(i);
       f.kind = BlowUpFacts::Kind::kNonFinite;
@@ -340,6 +393,7 @@ void Engine::throw_overlap(const OverlapWatch& w) const {
 }
 
 void Engine::save(StateWriter& out) {
+  if (slabs_) throw core::RuntimeFailure("checkpoints of a decomposed engine are not written yet");
   rebuild();  // both the saving run and the restored one continue from this exact list
   out.put(time_);
   out.put(steps_);
@@ -365,6 +419,7 @@ void Engine::load(StateReader& in) {
       [&](auto& a) { a = in.get_vector<typename std::decay_t<decltype(a)>::value_type>(); });
   dead_.assign(particles_.size(), 0);
   dead_count_ = 0;
+  owned_ = particles_.size();
   rebuild();  // the saved slots are already in cell order: this reproduces the saved list exactly
   const auto pairs = in.get_vector<NeighborList::TouchingPair>();
   std::vector<std::uint32_t> same_slot(particles_.size());

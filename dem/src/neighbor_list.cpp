@@ -91,10 +91,12 @@ void NeighborList::spatial_order(const Particles& p, std::span<const std::uint8_
   for (std::size_t i = 0; i < n; ++i) order[cell_start_[cell_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
-void NeighborList::build(const Particles& p, const Periodicity& box, double skin, int threads) {
+void NeighborList::build(const Particles& p, const Periodicity& box, double skin, int threads,
+                         std::size_t owned) {
   ++builds_;
   skin_ = skin;
   const std::size_t n = p.size();
+  owned = std::min(owned, n);
   // Cells as large as the shortest interaction (two smallest radii plus the skin), searched as far as each
   // sphere reaches (docs/performance.md, "Polydisperse cell search"): in a bed of 1-5 mm spheres cells
   // sized for two 5 mm spheres hold dozens of 1 mm ones, and every sphere tested all of 27 such cells.
@@ -143,7 +145,7 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
     }
   };
 
-  // Each pair is found by, and listed under, its larger sphere (equal radii: the smaller slot), which
+  // Each pair is found by, and listed under, its larger sphere (equal radii: the larger id), which
   // searches only as far as a partner no larger than itself can be: 2 R_i + skin.
   // Rows are independent: each thread builds those of a contiguous range of spheres into its own part,
   // and the parts are joined in order, so the list is the same for any thread count.
@@ -160,6 +162,8 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
       const int c = cell_[i];
       const int cx = c % g.n[0], cz = (c / g.n[0]) % g.n[2], cy = c / (g.n[0] * g.n[2]);
       const double ri = p.radius[i];
+      const std::uint64_t idi = p.id[i];
+      const bool ghost_i = i >= owned;
       const double reach = 2.0 * ri + skin;
       axis_cells(0, cx, reach, ax);
       axis_cells(1, cy, reach, ay);
@@ -176,7 +180,8 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
             for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
               const std::uint32_t j = members[s];
               const double rj = p.radius[j];
-              if (rj > ri || (rj == ri && j <= i)) continue;  // listed under j, or i itself
+              if (rj > ri || (rj == ri && p.id[j] >= idi)) continue;  // listed under j, or i itself
+              if (ghost_i && j >= owned) continue;                    // two ghosts: another part's pair
               const double cut = ri + rj + skin;
               if (norm2(box.wrap(xi - p.x[j])) < cut * cut) out.push_back(j);
             }
@@ -240,6 +245,25 @@ void NeighborList::restore_pairs(std::span<const TouchingPair> pairs,
       touching_[static_cast<std::size_t>(slot)] = 1;
     }
   }
+}
+
+void NeighborList::restore_pairs_by_id(std::span<const IdPair> pairs, std::span<const std::uint64_t> ids) {
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> slot_of(ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k) slot_of[k] = {ids[k], static_cast<std::uint32_t>(k)};
+  std::sort(slot_of.begin(), slot_of.end());
+  auto slot = [&](std::uint64_t id) {
+    const auto it = std::lower_bound(slot_of.begin(), slot_of.end(), std::pair{id, std::uint32_t{0}});
+    return it != slot_of.end() && it->first == id ? it->second : kRemoved;
+  };
+  std::vector<TouchingPair> by_slot;
+  by_slot.reserve(pairs.size());
+  for (const IdPair& e : pairs) {
+    const std::uint32_t a = slot(e.a), b = slot(e.b);
+    if (a != kRemoved && b != kRemoved) by_slot.push_back({a, b, e.xi});
+  }
+  std::vector<std::uint32_t> same(ids.size());
+  for (std::size_t k = 0; k < same.size(); ++k) same[k] = static_cast<std::uint32_t>(k);
+  restore_pairs(by_slot, same);
 }
 
 std::size_t NeighborList::memory_bytes() const {

@@ -1,6 +1,6 @@
 // The Verlet list against brute force: every pair closer than R_i + R_j + skin (minimum image in the
-// periodic directions) appears exactly once, in the row of its larger sphere (of equal ones, the smaller
-// slot), and no other pair does; and the list is the same whatever number of threads builds it.
+// periodic directions) appears exactly once, in the row of its larger sphere (of equal ones, the larger
+// id), and no other pair does; and the list is the same whatever number of threads builds it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,7 +36,7 @@ Particles random_spheres(int n, const Periodicity& box, double height, int class
 }
 
 bool listed_under(const Particles& p, std::uint32_t a, std::uint32_t b) {
-  return p.radius[a] > p.radius[b] || (p.radius[a] == p.radius[b] && a < b);
+  return p.radius[a] > p.radius[b] || (p.radius[a] == p.radius[b] && p.id[a] > p.id[b]);
 }
 
 // The listed pairs as (row, other), checking each is in the row the rule gives and listed once.

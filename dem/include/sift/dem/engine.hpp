@@ -23,6 +23,7 @@
 namespace sift::dem {
 
 struct OverlapWatch;  // dem/src/overlap_watch.hpp
+class SlabDecomposition;
 
 struct EngineConfig {
   ContactLaw pair_law;      // particle-particle
@@ -63,8 +64,19 @@ class Engine {
   void add(const ParticleInit& p);
   /// Marks slot i as gone: it takes no further part and its slot is reclaimed at the next rebuild.
   void remove(std::size_t i);
-  bool alive(std::size_t i) const { return !dead_[i]; }
-  std::size_t live_count() const { return particles_.size() - dead_count_; }
+  bool alive(std::size_t i) const { return i < owned_ && !dead_[i]; }
+  std::size_t live_count() const { return owned_ - dead_count_; }
+  /// Slots [0, owned_count()) are this engine's spheres; a decomposed engine holds its ghosts after them.
+  std::size_t owned_count() const { return owned_; }
+
+  /// Makes this engine one part of a decomposition along Y (slab_decomposition.hpp): it then holds the
+  /// spheres of its slab and mirrors its neighbours' near its edges; every step and rebuild is collective
+  /// over the parts. Set before the first step, with the spheres of any part added to any engine (they
+  /// move to their owners at the first rebuild). `d` must outlive the engine's steps.
+  void set_decomposition(SlabDecomposition* d) {
+    slabs_ = d;
+    dirty_ = true;
+  }
 
   /// Advances by one time step. Afterwards velocities lag half a step behind the positions (leapfrog
   /// form of velocity Verlet) until synchronize(); positions, loads and counts are current. Throws
@@ -152,7 +164,8 @@ class Engine {
                ? ranges_[t]
                : even_begin(t);
   }
-  std::size_t even_begin(int t) const { return particles_.size() * t / threads_; }
+  std::size_t even_begin(int t) const { return owned_ * t / threads_; }
+  void rebuild_decomposed();
   void set_ranges();
 
   EngineConfig config_;
@@ -178,6 +191,10 @@ class Engine {
   std::vector<ThreadScratch> scratch_;
   std::vector<std::uint32_t> order_, new_of_old_;
   std::vector<std::size_t> ranges_;  // threads_ + 1 slot bounds of the force pass (set_ranges)
+  std::size_t owned_ = 0;            // slots from here on are ghosts
+  SlabDecomposition* slabs_ = nullptr;
+  std::vector<IdPair> id_pairs_;       // scratch: histories carried through a decomposed rebuild
+  std::vector<ParticleInit> pending_;  // added to a decomposed engine, joining at the next rebuild
 };
 
 }  // namespace sift::dem

@@ -1,6 +1,6 @@
 #pragma once
 // Verlet neighbour lists built from linked cells. A half list: each pair appears once, in the row of its
-// larger sphere (of two equal ones, the smaller slot), with what the pair loop needs per entry (the other
+// larger sphere (of two equal ones, the larger id), with what the pair loop needs per entry (the other
 // sphere j, whether the pair touches, the contact's tangential history). Built when some particle has moved
 // more than half the skin since the last build; histories of touching pairs are carried into the new list,
 // through any reordering of the particles.
@@ -42,6 +42,13 @@ struct Periodicity {
   }
 };
 
+/// A touching pair named by particle ids, so that it survives renumbering and can move between the
+/// parts of a decomposed engine (slab_decomposition.hpp).
+struct IdPair {
+  std::uint64_t a, b;
+  Vec3 xi;  // tangential displacement of a relative to b
+};
+
 class NeighborList {
  public:
   /// Slot order that sorts the live particles by cell (dead slots last, flagged in `dead`).
@@ -49,8 +56,12 @@ class NeighborList {
                      double skin, std::vector<std::uint32_t>& order);
 
   /// Builds the list for the particles as they are now (all live), on `threads` OpenMP threads (the
-  /// list is the same for any number).
-  void build(const Particles& p, const Periodicity& box, double skin, int threads = 1);
+  /// list is the same for any number). Slots from `owned` on are ghosts (slab_decomposition.hpp): their
+  /// pairs with each other are left out. A pair is listed under its larger sphere, of two equal ones
+  /// under the larger id: an order of the spheres themselves, so that two parts that both hold a pair
+  /// list it the same way round.
+  void build(const Particles& p, const Periodicity& box, double skin, int threads = 1,
+             std::size_t owned = static_cast<std::size_t>(-1));
 
   /// A touching pair and its tangential history, to carry through a rebuild.
   struct TouchingPair {
@@ -63,6 +74,9 @@ class NeighborList {
   /// for particles that are gone).
   void restore_pairs(std::span<const TouchingPair> pairs, std::span<const std::uint32_t> new_of_old);
   static constexpr std::uint32_t kRemoved = 0xffffffffu;
+  /// The same for pairs named by particle id (`ids`: the id of each slot now); pairs of ids not held
+  /// are skipped.
+  void restore_pairs_by_id(std::span<const IdPair> pairs, std::span<const std::uint64_t> ids);
 
   /// Whether slot i, now at x, has moved more than half the skin since the build.
   bool moved_too_far(std::size_t i, const Vec3& x, const Periodicity& box) const {
