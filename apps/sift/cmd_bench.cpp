@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "ranks.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/bench_case.hpp"
 
@@ -45,13 +46,24 @@ void run(BenchFlags& f) {
   if (f.o.prune_interval < 0 || f.o.prune_interval > 1'000'000)
     throw core::InputError("--prune-interval", std::to_string(f.o.prune_interval), "[0, 1000000]");
   f.o.apertures = f.deck == "apertures";
-  const auto r = dem::run_bench(f.o, isatty(2));
+  // Under mpirun every rank runs one slab of the bed (a build with SIFT_MPI; docs/parallel.md).
+  const Ranks ranks = ranks_init();
+  const auto transport = ranks_transport();
+  f.o.transport = transport.get();
+  const auto r = dem::run_bench(f.o, isatty(2) && ranks.rank == 0);
+  const long peak = peak_memory_bytes();
+  const auto peak_total = static_cast<long>(transport ? transport->sum(peak) : peak);
+  ranks_finalize();
+  if (ranks.rank != 0) return;
   nlohmann::json j;
   j["particle_steps_per_s"] = r.particle_steps_per_s;
   j["contacts_per_particle"] = r.contacts_per_particle;
   j["contacts_per_particle_min"] = r.contacts_per_particle_min;
   j["contacts_per_particle_max"] = r.contacts_per_particle_max;
-  j["peak_memory_bytes"] = peak_memory_bytes();
+  j["peak_memory_bytes"] = peak_total;  // of all ranks together
+  j["ranks"] = r.parts;
+  j["ghosts_per_particle"] = r.ghosts_per_particle;
+  j["ghost_bytes_per_step_per_rank"] = r.refresh_bytes_per_step;
   j["engine_memory_bytes_per_particle"] =
       static_cast<double>(r.engine_memory_bytes) / static_cast<double>(r.particles);
   j["threads"] = r.threads;
@@ -79,7 +91,11 @@ void run(BenchFlags& f) {
       r.contacts_per_particle, r.contacts_per_particle_min, r.contacts_per_particle_max,
       r.neighbors_per_particle, static_cast<long long>(r.neighbor_builds),
       static_cast<long long>(r.prunings));
-  std::printf("  peak memory %.1f MB, engine %.0f B per particle\n", peak_memory_bytes() / 1e6,
+  if (r.parts > 1)
+    std::printf(
+        "  %d ranks (slabs along Y): %.3g ghosts per particle, %.3g kB of ghosts sent per step per rank\n",
+        r.parts, r.ghosts_per_particle, r.refresh_bytes_per_step / 1e3);
+  std::printf("  peak memory %.1f MB, engine %.0f B per particle\n", peak_total / 1e6,
               static_cast<double>(r.engine_memory_bytes) / static_cast<double>(r.particles));
 }
 

@@ -4,6 +4,9 @@
 // Only a command that calls ranks_init() joins MPI: the `sift simulate` children a study starts inherit
 // the launcher's environment but never initialise MPI, so they stay ordinary processes.
 #include <cstdint>
+#include <memory>
+
+#include "sift/dem/transport.hpp"
 
 namespace sift::app {
 
@@ -18,5 +21,9 @@ Ranks ranks_init();
 std::int64_t ranks_sum(std::int64_t value);
 /// Leaves MPI (MPI_Finalize) when ranks_init() joined it.
 void ranks_finalize();
+
+/// The engine's transport between the ranks of MPI_COMM_WORLD (one slab per rank), or null in a build
+/// without MPI or on a single rank.
+std::unique_ptr<dem::Transport> ranks_transport();
 
 }  // namespace sift::app

@@ -6,11 +6,13 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <random>
 
 #include "sift/core/units.hpp"
 #include "sift/dem/engine.hpp"
 #include "sift/dem/impact.hpp"
+#include "sift/dem/slab_decomposition.hpp"
 #include "sift/dem/state_io.hpp"
 
 namespace sift::dem {
@@ -117,13 +119,24 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
                 static_cast<std::streamsize>(w.bytes().size()));
     }
   }
+  std::unique_ptr<SlabDecomposition> slabs;
+  Transport* net = o.transport && o.transport->size() > 1 ? o.transport : nullptr;
+  if (net) {
+    std::vector<double> bounds;
+    for (int k = 0; k <= net->size(); ++k) bounds.push_back(cfg.box.y * k / net->size());
+    slabs = std::make_unique<SlabDecomposition>(*net, bounds, cfg.box.y);
+    for (std::size_t i = 0; i < e.owned_count(); ++i)
+      if (slabs->owner_of(e.particles().x[i].y) != net->rank()) e.remove(i);
+    e.set_decomposition(slabs.get());
+  }
   e.set_time_step(o.time_step);
   e.set_prune_interval(o.prune_interval);
   e.run(static_cast<std::int64_t>(o.untimed_steps));
   const auto t1 = clock::now();
 
+  auto total = [&](std::int64_t v) { return net ? net->sum(v) : v; };
   BenchResult r;
-  r.particles = static_cast<std::int64_t>(e.live_count());
+  r.particles = total(static_cast<std::int64_t>(e.live_count()));
   r.contacts_per_particle_min = 1e300;
   const std::size_t builds0 = e.neighbor_builds();
   const std::int64_t prunings0 = e.prunings();
@@ -134,7 +147,9 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
     e.step();
     if (s % 100 == 0) {
       const auto c = e.counts();
-      const double cpp = (2.0 * c.pair_contacts + c.deck_contacts) / static_cast<double>(e.live_count());
+      // Pairs across an edge are counted by both parts.
+      const double cpp = static_cast<double>(total(2 * c.pair_contacts + c.deck_contacts)) /
+                         static_cast<double>(r.particles);
       contact_sum += cpp;
       ++samples;
       r.contacts_per_particle_min = std::min(r.contacts_per_particle_min, cpp);
@@ -144,6 +159,15 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
   const auto t_end = clock::now();
   if (progress) std::fprintf(stderr, "\r%60s\r", "");
   r.wall_time_s = std::chrono::duration<double>(t_end - t_start).count();
+  if (net) {
+    const double mine = r.wall_time_s;
+    r.wall_time_s = net->max(mine);  // the run takes as long as its slowest part
+    r.parts = net->size();
+    r.ghosts_per_particle = static_cast<double>(net->sum(static_cast<std::int64_t>(slabs->ghosts()))) /
+                            static_cast<double>(r.particles);
+    r.refresh_bytes_per_step =
+        static_cast<double>(net->sum(static_cast<std::int64_t>(slabs->refresh_bytes()))) / net->size();
+  }
   r.setup_time_s = std::chrono::duration<double>(t1 - t0).count();
   r.steps = o.steps;
   r.threads = e.config().threads;
@@ -153,8 +177,9 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
   r.contacts_per_particle = samples ? contact_sum / samples : 0;
   r.neighbor_builds = static_cast<std::int64_t>(e.neighbor_builds() - builds0);
   r.prunings = e.prunings() - prunings0;
-  r.engine_memory_bytes = e.memory_bytes();
-  r.neighbors_per_particle = static_cast<double>(e.neighbor_pairs()) / static_cast<double>(r.particles);
+  r.engine_memory_bytes = static_cast<std::size_t>(total(static_cast<std::int64_t>(e.memory_bytes())));
+  r.neighbors_per_particle = static_cast<double>(total(static_cast<std::int64_t>(e.neighbor_pairs()))) /
+                             static_cast<double>(r.particles);
   return r;
 }
 

@@ -346,8 +346,9 @@ StepCounts Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, 
                               double prune_skin) {
   StepCounts counts;
   if (!config_.skip_pairs)
-    counts.pair_contacts = PairPass{particles_, list_, config_.box, config_.pair_law, config_.time_step}.run(
-        s.pair, lo, hi, prune_skin);
+    counts.pair_contacts =
+        PairPass{particles_, list_, config_.box, config_.pair_law, config_.time_step, owned_}.run(
+            s.pair, lo, hi, prune_skin);
   const DeckPass<D> deck_pass{
       particles_,       dead_.data(),     deck, deck_displacement() + config_.deck_origin, deck_velocity(),
       config_.deck_law, config_.time_step};

@@ -86,10 +86,10 @@ std::int64_t PairPass::run(PairScratch& s, std::size_t lo, std::size_t hi, doubl
       ch.hit[hits] = e;  // written always, kept only for a touching pair
       hits += now;
     }
-    contacts += hits;
     for (int h = 0; h < hits; ++h) {
       const int e = ch.hit[h];
       const std::uint32_t k = ch.k[e];
+      contacts += owner[k] < owned ? 1 : 0;
       q.k[queued] = k;
       q.i[queued] = owner[k];
       q.j[queued] = nbr[k];

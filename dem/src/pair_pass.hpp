@@ -52,11 +52,13 @@ struct PairPass {
   Periodicity box;
   const ContactLaw& law;
   double dt;
+  std::size_t owned;  // slots from here on are ghosts (slab_decomposition.hpp)
 
   /// The candidates are the thread's pruned list, or, with prune_skin >= 0, all its entries of the
   /// Verlet list, of which those closer than R_i + R_j + prune_skin make the new pruned list. The touching
   /// pairs come in the same order either way (ascending entry), so pruning changes no result, not even in
-  /// the last bit. Returns the number of touching pairs.
+  /// the last bit. Returns the number of touching pairs listed under own spheres (a pair across a slab
+  /// edge is listed on both parts, under the same sphere: it counts on one).
   std::int64_t run(PairScratch& s, std::size_t lo, std::size_t hi, double prune_skin) const;
 
  private:

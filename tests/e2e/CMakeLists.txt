@@ -26,4 +26,9 @@ if(SIFT_MPI)
   target_compile_definitions(test_study_mpi PRIVATE SIFT_BINARY="$<TARGET_FILE:sift>"
                                                     SIFT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(test_study_mpi sift)
+  # The bench bed over MPI ranks (slab decomposition, docs/parallel.md).
+  sift_add_test(test_bench_mpi test_bench_mpi.cpp LIBS nlohmann_json::nlohmann_json LABELS mpi)
+  target_compile_definitions(test_bench_mpi PRIVATE SIFT_BINARY="$<TARGET_FILE:sift>"
+                                                    SIFT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_bench_mpi sift)
 endif()

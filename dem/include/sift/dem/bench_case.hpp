@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <string>
 
+#include "sift/dem/transport.hpp"
+
 namespace sift::dem {
 
 struct BenchOptions {
@@ -22,6 +24,9 @@ struct BenchOptions {
   double untimed_steps = 2000;  // at time_step before timing, as the peer does
   std::string state_file;       // if set: reuse the settled, warmed bed stored there (or store it)
   int prune_interval = 16;      // EngineConfig::prune_interval in the timed phase (0: no pruned list)
+  // Several parts (MPI ranks): each settles and warms the whole bed (or loads it), keeps the spheres of
+  // its slab of equal length along Y and runs the timed phase decomposed (slab_decomposition.hpp).
+  Transport* transport = nullptr;
 };
 
 struct BenchResult {
@@ -38,6 +43,9 @@ struct BenchResult {
   std::int64_t prunings = 0;          // of the pruned pair list, during the timed phase
   double neighbors_per_particle = 0;  // half-list entries per sphere at the end
   std::size_t engine_memory_bytes = 0;
+  int parts = 1;                      // slabs (MPI ranks) of the timed phase
+  double ghosts_per_particle = 0;     // ghosts over own spheres, all parts, at the end
+  double refresh_bytes_per_step = 0;  // ghost traffic sent per step per part, mean over parts, at the end
 };
 
 BenchResult run_bench(const BenchOptions& o, bool progress);
