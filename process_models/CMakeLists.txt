@@ -1,6 +1,7 @@
 add_library(sift_models
   src/probability.cpp
   src/attempts.cpp
+  src/lanes.cpp
   src/screen_models.cpp
   src/partition.cpp
   src/registry.cpp

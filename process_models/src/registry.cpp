@@ -40,6 +40,10 @@ std::vector<ModelEntry> model_registry() {
   using WwShpDepth = WhitenWhite<ShapeProbability, DepthAttempts>;
   using WwBedConst = WhitenWhite<BedDiscrepancy<ShapeProbability>, ConstantAttempts>;
   using WwBedDepth = WhitenWhite<BedDiscrepancy<ShapeProbability>, DepthAttempts>;
+  using LaneShp = LaneScreen<ShapeProbability, true, true, false>;
+  using LaneShpFrail = LaneScreen<ShapeProbability, true, true, true>;
+  using LandingLaneShp = LaneScreen<ShapeProbability, false, true, false>;
+  using ShpConstFrail = LaneScreen<ShapeProbability, false, false, true>;
   const std::string ww = "Whiten & White: P = 1 - (1 - p)^n; ";
   return {
       whiten_white_entry<WwGeoConst>(ww + "geometric (Gaudin) p, constant attempts per metre"),
@@ -57,6 +61,14 @@ std::vector<ModelEntry> model_registry() {
                                           "d/a (DEM), constant attempts"),
       whiten_white_entry<WwBedDepth>(ww + "shape law of single particles (probe) times a bed ratio smooth in "
                                           "d/a (DEM), depth attempts"),
+      whiten_white_entry<LaneShp>("shape law per hole encounter (p / OA), passage only in the lanes over the "
+                                  "aperture columns, lateral mixing between lanes (docs/models.md)"),
+      whiten_white_entry<LaneShpFrail>("shape-lanes with particle-to-particle spread of the attempt rate "
+                                       "(hazard falling with the attempt number)"),
+      whiten_white_entry<LandingLaneShp>("shape law per landing (p), passage only in the lanes over the "
+                                         "aperture columns, lateral mixing between lanes"),
+      whiten_white_entry<ShpConstFrail>("shape-constant with particle-to-particle spread of the attempt "
+                                        "rate: P = 1 - (1 + c n q)^(-1/c), q = -ln(1 - p)"),
       kinetic_entry<FerraraPreti>("Ferrara-Preti first-order kinetics, crowded and separated bed regimes"),
       kinetic_entry<SubasingheKelly>("Subasinghe-Kelly: stratification through the bed, then passage"),
   };

@@ -7,6 +7,7 @@
 //
 // Distances along the deck are travelled distances from the feed point, the centre of the feed zone:
 // nothing passes upstream of it.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <span>
@@ -19,6 +20,7 @@
 #include "sift/core/screen_design.hpp"
 #include "sift/process_models/attempts.hpp"
 #include "sift/process_models/bed_discrepancy.hpp"
+#include "sift/process_models/lanes.hpp"
 #include "sift/process_models/parameter.hpp"
 #include "sift/process_models/probability.hpp"
 
@@ -78,6 +80,90 @@ struct WhitenWhite {
     for (std::size_t i = 0; i < nc; ++i) {
       const double log_fail = std::log1p(-p[i]);  // ln(1 - p): n may be fractional (a mean count)
       for (std::size_t k = 0; k < n.size(); ++k) cumulative[i * n.size() + k] = -std::expm1(n[k] * log_fail);
+    }
+    return assemble_result(design, feed, segments, cumulative);
+  }
+};
+
+/// Whiten & White with lanes along the flow and/or a hazard falling with the attempt number
+/// (process_models/lanes.hpp; docs/models.md, "Lanes and falling hazard"). P(d, y) = 1 - S(y) with
+///   kEncounter: attempts are hole encounters, each passing with p_E = p / OA (p the law's per-landing
+///               probability, which tends to OA as d -> 0; p_E tends to 1), lambda encounters per metre;
+///               otherwise attempts are landings with p, lambda landings per metre, as in WhitenWhite;
+///   kLanes:     the deck-averaged hazard H = -lambda ln(1 - p_att) is carried by the passable band, with
+///               lateral exchange of diffusivity D between the bands (lane_survival);
+///   kFrailty:   each particle's rates scaled by a ~ Gamma(1, c) (c = 0: independent attempts).
+/// Without lanes or frailty it is WhitenWhite<Probability, ConstantAttempts> exactly.
+/// Parameters: the law's, then attempts_per_m, then lateral_diffusivity (lanes), then frailty.
+template <class Probability, bool kEncounter, bool kLanes, bool kFrailty>
+struct LaneScreen {
+  static_assert(kLanes || !kEncounter, "hole encounters are counted in the lane model only");
+  static constexpr std::size_t kAttempts = Probability::kParameterCount;
+  static constexpr std::size_t kDiffusivity = kAttempts + 1;
+  static constexpr std::size_t kFrailtyIndex = kAttempts + 1 + (kLanes ? 1 : 0);
+  static constexpr std::size_t kParameterCount = kFrailtyIndex + (kFrailty ? 1 : 0);
+  static std::string name() {
+    std::string n(Probability::kName);
+    n += kLanes ? (kEncounter ? "-lanes" : "-landing-lanes") : "-constant";
+    return kFrailty ? n + "-frailty" : n;
+  }
+  static std::vector<ParameterDescriptor> parameters() {
+    std::vector<ParameterDescriptor> extra = {
+        {"attempts_per_m", "1/m", 1.0, 3000.0, 50.0,
+         kEncounter ? "hole encounters per metre travelled, averaged across the deck's lanes"
+                    : "attempts per metre travelled, averaged across the deck's lanes",
+         true}};
+    if (kLanes) {
+      extra.push_back({"lateral_diffusivity", "m", 1e-8, 0.1, 1e-4,
+                       "D: variance of a particle's position across the flow per metre travelled (m^2/m); "
+                       "large = lanes mixed, Whiten & White",
+                       true});
+    }
+    if (kFrailty) {
+      extra.push_back({"frailty", "-", 0.0, 20.0, 0.1,
+                       "c: variance of a particle's attempt rate over its mean (Gamma); 0 = independent "
+                       "attempts, > 0 = hazard falling with the attempt number",
+                       false});
+    }
+    return concat(Probability::parameters(), extra);
+  }
+  /// The law's per-landing probability (the same contract as every law: 0 when the sphere does not fit,
+  /// tending to OA as d -> 0); the encounter model uses p / OA per hole.
+  static double probability(const core::ScreenDesign& s, double d, std::span<const double> params) {
+    return Probability::probability(s, d, params.first(Probability::kParameterCount));
+  }
+  static double single_particle_probability(const core::ScreenDesign& s, double d,
+                                            std::span<const double> params) {
+    return probability(s, d, params);
+  }
+  /// Deck-averaged hazard per metre, H = -lambda ln(1 - p_att).
+  static double hazard_per_m(const core::ScreenDesign& s, double d, std::span<const double> params) {
+    double p = probability(s, d, params);
+    if (!(p > 0.0)) return 0.0;
+    if (kEncounter) p = std::min(1.0 - 1e-12, p / s.open_area());
+    return -params[kAttempts] * std::log1p(-p);
+  }
+  static core::PassingResult predict(const core::ScreenDesign& design, const core::Feed& feed,
+                                     std::span<const double> params, int segments) {
+    check_model_input(design, feed, segments);
+    const std::size_t nc = feed.classes.size();
+    const auto grid = deck_grid(design, feed, segments);
+    const std::size_t nb = grid.travelled.size();
+    const double frailty = kFrailty ? params[kFrailtyIndex] : 0.0;
+    std::vector<double> cumulative(nc * nb);
+    for (std::size_t i = 0; i < nc; ++i) {
+      const double d = feed.classes[i].diameter;
+      const double h = hazard_per_m(design, d, params);
+      const auto lanes = lane_geometry(design, d);
+      double prev = 0.0;
+      for (std::size_t k = 0; k < nb; ++k) {
+        const double y = grid.travelled[k];
+        const double survival = kLanes ? lane_survival(h, lanes, params[kDiffusivity], frailty, y)
+                                       : frailty_survival(h, frailty, y);
+        // Survival falls with y analytically; the max keeps rounding from making a segment negative.
+        prev = std::max(prev, 1.0 - survival);
+        cumulative[i * nb + k] = prev;
+      }
     }
     return assemble_result(design, feed, segments, cumulative);
   }
