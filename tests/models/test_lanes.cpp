@@ -1,5 +1,5 @@
 // Lanes along the flow and the hazard falling with the attempt number (process_models/lanes.hpp,
-// docs/models.md "Lanes and falling hazard"): the closed forms against the ODE they solve, their limits
+// docs/models.md "Lanes along the flow"): the closed forms against the ODE they solve, their limits
 // (fast mixing, no blocked band, no spread: Whiten & White), and the physical claims (across-flow slots
 // with wide bars lose fines; the hazard per attempt falls when rates are spread).
 #include <gtest/gtest.h>

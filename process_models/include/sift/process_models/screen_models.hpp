@@ -86,7 +86,7 @@ struct WhitenWhite {
 };
 
 /// Whiten & White with lanes along the flow and/or a hazard falling with the attempt number
-/// (process_models/lanes.hpp; docs/models.md, "Lanes and falling hazard"). P(d, y) = 1 - S(y) with
+/// (process_models/lanes.hpp; docs/models.md, "Lanes along the flow"). P(d, y) = 1 - S(y) with
 ///   kEncounter: attempts are hole encounters, each passing with p_E = p / OA (p the law's per-landing
 ///               probability, which tends to OA as d -> 0; p_E tends to 1), lambda encounters per metre;
 ///               otherwise attempts are landings with p, lambda landings per metre, as in WhitenWhite;
@@ -114,10 +114,11 @@ struct LaneScreen {
                     : "attempts per metre travelled, averaged across the deck's lanes",
          true}};
     if (kLanes) {
-      extra.push_back({"lateral_diffusivity", "m", 1e-8, 0.1, 1e-4,
-                       "D: variance of a particle's position across the flow per metre travelled (m^2/m); "
-                       "large = lanes mixed, Whiten & White",
-                       true});
+      extra.push_back(
+          {"lateral_diffusivity", "m", 1e-8, 0.1, 1e-4,
+           "D: diffusivity across the flow per metre travelled (m^2/m: the variance grows by 2 D per "
+           "metre); large = lanes mixed, Whiten & White",
+           true});
     }
     if (kFrailty) {
       extra.push_back({"frailty", "-", 0.0, 20.0, 0.1,
