@@ -33,7 +33,7 @@ void expect_recovered(const std::string& name, const std::vector<double>& truth,
 
 }  // namespace
 
-// The lane model from overall passings alone, as the study fits it: the across-flow slots' bars (4.4 to
+// The lane model from overall passings alone, as the study fits it: the across-flow slots' bars (4.5 to
 // 9 mm in this series) against the 3 mm of the others separate the lateral diffusivity from the rest.
 TEST(LaneRecovery, ShapeLanesFromOverallPassings) {
   expect_recovered("shape-lanes", {0.5, 0.06, 15.0, 1.6e-4}, false, 0.01);
