@@ -122,11 +122,13 @@ void Engine::rebuild() {
 // A part of a decomposed engine (slab_decomposition.hpp): histories are carried by particle id, the
 // ghosts are dropped, spheres change owner, the own ones are sorted by cell, the new ghosts are mirrored
 // after them, and the list is built over both (without ghost-ghost pairs).
-void Engine::rebuild_decomposed() {
+void Engine::rebuild_decomposed(bool carry_list) {
   if (config_.skip_pairs) throw core::RuntimeFailure("a decomposed engine needs its pair list (skip_pairs)");
-  list_.touching_pairs(carried_);
-  id_pairs_.clear();
-  for (const auto& e : carried_) id_pairs_.push_back({particles_.id[e.i], particles_.id[e.j], e.xi});
+  if (carry_list) {  // else id_pairs_ holds the histories already (a checkpoint being loaded)
+    list_.touching_pairs(carried_);
+    id_pairs_.clear();
+    for (const auto& e : carried_) id_pairs_.push_back({particles_.id[e.i], particles_.id[e.j], e.xi});
+  }
   particles_.for_each_array([&](auto& a) { a.resize(owned_); });  // the ghosts go
   if (dead_.size() == owned_) particles_.compact(dead_);
   for (const ParticleInit& q : pending_) {
@@ -394,8 +396,48 @@ void Engine::throw_overlap(const OverlapWatch& w) const {
 }
 
 void Engine::save(StateWriter& out) {
-  if (slabs_) throw core::RuntimeFailure("checkpoints of a decomposed engine are not written yet");
   rebuild();  // both the saving run and the restored one continue from this exact list
+  // The spheres in file order, and their touching pairs by index in it.
+  std::vector<NeighborList::TouchingPair> pairs;
+  Particles gathered;
+  bool decomposed = false;
+  if (slabs_) {
+    StateWriter mine;
+    mine.put<std::uint64_t>(owned_);
+    for (std::size_t i = 0; i < owned_; ++i) particles_.for_each_array([&](auto& a) { mine.put(a[i]); });
+    list_.touching_pairs(carried_);
+    std::vector<IdPair> ids;
+    for (const auto& e : carried_) ids.push_back({particles_.id[e.i], particles_.id[e.j], e.xi});
+    mine.put_vector(ids);
+    const auto blobs = slabs_->gather(mine.bytes());
+    if (blobs.empty()) return;  // not part 0
+    std::vector<IdPair> by_id;
+    for (const auto& b : blobs) {
+      StateReader r(b);
+      const auto n = r.get<std::uint64_t>();
+      for (std::uint64_t k = 0; k < n; ++k)
+        gathered.for_each_array(
+            [&](auto& a) { a.push_back(r.template get<typename std::decay_t<decltype(a)>::value_type>()); });
+      const auto part_pairs = r.get_vector<IdPair>();
+      by_id.insert(by_id.end(), part_pairs.begin(), part_pairs.end());
+    }
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> index;
+    for (std::size_t k = 0; k < gathered.size(); ++k)
+      index.push_back({gathered.id[k], static_cast<std::uint32_t>(k)});
+    std::sort(index.begin(), index.end());
+    auto at = [&](std::uint64_t id) {
+      return std::lower_bound(index.begin(), index.end(), std::pair{id, std::uint32_t{0}})->second;
+    };
+    // A pair across an edge is held by both parts, the same way round: once is enough.
+    std::sort(by_id.begin(), by_id.end(),
+              [](const IdPair& x, const IdPair& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    for (std::size_t k = 0; k < by_id.size(); ++k)
+      if (k == 0 || by_id[k].a != by_id[k - 1].a || by_id[k].b != by_id[k - 1].b)
+        pairs.push_back({at(by_id[k].a), at(by_id[k].b), by_id[k].xi});
+    decomposed = true;
+  } else {
+    list_.touching_pairs(pairs);  // slots as they are after this rebuild
+  }
   out.put(time_);
   out.put(steps_);
   out.put(config_.time_step);
@@ -403,9 +445,9 @@ void Engine::save(StateWriter& out) {
   out.put(config_.motion);
   out.put(forces_valid_);
   out.put(synced_);
-  particles_.for_each_array([&](auto& a) { out.put_vector(a); });
-  list_.touching_pairs(carried_);  // slots as they are after this rebuild
-  out.put_vector(carried_);
+  Particles& all = decomposed ? gathered : particles_;
+  all.for_each_array([&](auto& a) { out.put_vector(a); });
+  out.put_vector(pairs);
 }
 
 void Engine::load(StateReader& in) {
@@ -418,14 +460,27 @@ void Engine::load(StateReader& in) {
   const bool synced = in.get<bool>();
   particles_.for_each_array(
       [&](auto& a) { a = in.get_vector<typename std::decay_t<decltype(a)>::value_type>(); });
-  dead_.assign(particles_.size(), 0);
-  dead_count_ = 0;
-  owned_ = particles_.size();
-  rebuild();  // the saved slots are already in cell order: this reproduces the saved list exactly
   const auto pairs = in.get_vector<NeighborList::TouchingPair>();
-  std::vector<std::uint32_t> same_slot(particles_.size());
-  for (std::size_t k = 0; k < same_slot.size(); ++k) same_slot[k] = static_cast<std::uint32_t>(k);
-  list_.restore_pairs(pairs, same_slot);
+  if (slabs_) {
+    // This part's spheres, in file order (on the layout that saved it: its own, in its own slot order).
+    id_pairs_.clear();
+    for (const auto& e : pairs) id_pairs_.push_back({particles_.id[e.i], particles_.id[e.j], e.xi});
+    std::vector<std::uint8_t> other(particles_.size(), 0);
+    for (std::size_t i = 0; i < particles_.size(); ++i)
+      other[i] = slabs_->owner_of(particles_.x[i].y) != slabs_->rank() ? 1 : 0;
+    particles_.compact(other);
+    owned_ = particles_.size();
+    dead_.assign(owned_, 0);
+    dead_count_ = 0;
+    pending_.clear();
+    rebuild_decomposed(false);
+  } else {
+    dead_.assign(particles_.size(), 0);
+    dead_count_ = 0;
+    owned_ = particles_.size();
+    rebuild();  // a state saved by this engine is in cell order already: the sort changes nothing
+    list_.restore_pairs(pairs, new_of_old_);
+  }
   forces_valid_ = valid;  // the saved loads are those of the saved positions
   synced_ = synced;
 }

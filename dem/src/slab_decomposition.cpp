@@ -150,6 +150,20 @@ void SlabDecomposition::mirror(Particles& p, double skin) {
   ghosts_ = recv_count_[0] + recv_count_[1];
 }
 
+std::vector<std::vector<std::byte>> SlabDecomposition::gather(const std::vector<std::byte>& mine) {
+  std::vector<std::vector<std::byte>> all;
+  if (rank() != 0) {
+    transport_.exchange(0, mine, -1, in_);
+    return all;
+  }
+  all.push_back(mine);
+  for (int r = 1; r < parts(); ++r) {
+    transport_.exchange(-1, {}, r, in_);
+    all.push_back(in_);
+  }
+  return all;
+}
+
 double SlabDecomposition::refresh(Particles& p) {
   refresh_bytes_ = 0;
   double max_v2 = 0;

@@ -2,7 +2,8 @@
 // with the parts run as threads of this process (tests/dem/thread_transport.hpp): every sphere owned by
 // exactly one part, momentum conserved (pairs across an edge are computed the same on both parts), the
 // same trajectories as one engine, the force of a pair across an edge equal and opposite bit for bit, a
-// friction spring kept by a sphere that changes part, and slabs too thin for the halo refused.
+// friction spring kept by a sphere that changes part, checkpoints restored on other layouts, and slabs
+// too thin for the halo refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "sift/core/errors.hpp"
 #include "sift/dem/engine.hpp"
 #include "sift/dem/slab_decomposition.hpp"
+#include "sift/dem/state_io.hpp"
 #include "thread_transport.hpp"
 
 namespace {
@@ -216,6 +218,70 @@ TEST(SlabDecomposition, GhostForcesAreEqualAndOppositeBitForBit) {
   EXPECT_EQ(force[0].x, -force[1].x);
   EXPECT_EQ(force[0].y, -force[1].y);
   EXPECT_EQ(force[0].z, -force[1].z);
+}
+
+// Runs `body` on `parts` parts (threads; 1: the plain engine) and returns every sphere's final state.
+template <class Body>
+State on_parts(int parts, const EngineConfig& cfg, Body body) {
+  State out;
+  sift::test::ThreadHub hub(parts);
+  std::vector<State> per(parts);
+  std::vector<std::thread> threads;
+  for (int r = 0; r < parts; ++r)
+    threads.emplace_back([&, r] {
+      sift::test::ThreadTransport t(hub, r);
+      std::vector<double> bounds;
+      for (int k = 0; k <= parts; ++k) bounds.push_back(cfg.box.y * k / parts);
+      SlabDecomposition d(t, bounds, cfg.box.y);
+      Engine e(cfg, NoDeck{});
+      if (parts > 1) e.set_decomposition(&d);
+      body(e, d, r);
+      const auto& p = e.particles();
+      for (std::size_t i = 0; i < e.owned_count(); ++i) per[r][p.id[i]] = {p.x[i], p.v[i], p.w[i], p.mass(i)};
+    });
+  for (auto& t : threads) t.join();
+  for (const auto& s : per) out.insert(s.begin(), s.end());
+  return out;
+}
+
+// A checkpoint written on 2 parts restores on 1, 2 and 3: on 2 the run goes on bit for bit as the
+// uninterrupted one, on the others as closely as a run on another layout follows (rounding only).
+TEST(SlabDecomposition, CheckpointsRestoreOnAnyLayout) {
+  const Periodicity box{5 * 2.15e-3, 30 * 2.15e-3};
+  const EngineConfig cfg = config(box, {});
+  const auto spheres = gas(box);
+  std::vector<std::byte> blob;
+  const State straight = on_parts(2, cfg, [&](Engine& e, SlabDecomposition& d, int r) {
+    for (const auto& s : spheres)
+      if (d.owner_of(s.position.y) == r) e.add(s);
+    e.run(500);
+    StateWriter w;
+    e.save(w);  // collective; the whole bed on part 0
+    if (r == 0) blob = w.bytes();
+    e.run(500);
+  });
+  ASSERT_EQ(straight.size(), spheres.size());
+  ASSERT_FALSE(blob.empty());
+  for (int parts : {1, 2, 3}) {
+    const State resumed = on_parts(parts, cfg, [&](Engine& e, SlabDecomposition&, int) {
+      StateReader in(blob);
+      e.load(in);
+      e.run(500);
+    });
+    ASSERT_EQ(resumed.size(), spheres.size()) << parts << " parts";
+    double dx = 0;
+    bool same_bits = true;
+    for (const auto& [id, f] : straight) {
+      const Final& g = resumed.at(id);
+      dx = std::max(dx, norm(box.wrap(g.x - f.x)));
+      same_bits = same_bits && g.x.x == f.x.x && g.x.y == f.x.y && g.x.z == f.x.z && g.v.x == f.v.x &&
+                  g.v.y == f.v.y && g.v.z == f.v.z && g.w.x == f.w.x && g.w.y == f.w.y && g.w.z == f.w.z;
+    }
+    if (parts == 2) {
+      EXPECT_TRUE(same_bits) << "the saving layout must continue bit for bit";
+    }
+    EXPECT_LT(dx, 1e-9) << parts << " parts";  // as FollowsTheUndividedEngine
+  }
 }
 
 TEST(SlabDecomposition, RefusesSlabsThinnerThanTwoHalos) {

@@ -140,6 +140,10 @@ class Engine {
 
   /// The complete dynamic state (clock, particles with their loads and deck histories, pair histories),
   /// taken right after a rebuild so that a restored engine continues bit for bit as this one does.
+  /// A decomposed engine's save is collective and writes the whole bed on part 0 only (nothing on the
+  /// others), in the same layout: the spheres of part 0, then part 1, ... Any engine, decomposed over any
+  /// number of parts or not, loads it (each part keeps the spheres of its slab); on the layout that saved
+  /// it the run continues bit for bit (docs/parallel.md, "Checkpoints").
   void save(class StateWriter& out);
   void load(class StateReader& in);
 
@@ -165,7 +169,7 @@ class Engine {
                : even_begin(t);
   }
   std::size_t even_begin(int t) const { return owned_ * t / threads_; }
-  void rebuild_decomposed();
+  void rebuild_decomposed(bool carry_list = true);
   void set_ranges();
 
   EngineConfig config_;

@@ -41,6 +41,9 @@ class SlabDecomposition {
   /// owners. Returns the largest ghost speed squared (the pruned list's bound must cover ghosts too).
   double refresh(Particles& p);
 
+  /// Collective: part 0 gets every part's bytes in rank order, the others an empty list.
+  std::vector<std::vector<std::byte>> gather(const std::vector<std::byte>& mine);
+
   std::size_t owned() const { return owned_; }
   std::size_t ghosts() const { return ghosts_; }
   /// Bytes this part sent in the last refresh() (ghost traffic per step).
