@@ -240,12 +240,13 @@ class Group {
 
 bool Group::rules(std::size_t j, std::int64_t step, double t, const Vec3& x, const Vec3& v, int touches) {
   const double r = p_.radius;
-  if (x.z < p_.pass_below) {
+  const PerforatedDeck::Fate fate = p_.deck.fate(x, r);
+  if (fate == PerforatedDeck::Fate::kPassed) {
     finish(j, TrialOutcome::kPassed, TrialStop::kNone, t, x.y, tracker_.passed(t, j, events_), false);
     events_.clear();
     return true;
   }
-  if (x.y > p_.deck.length()) {
+  if (fate == PerforatedDeck::Fate::kOversize) {
     finish(j, TrialOutcome::kLeft, TrialStop::kNone, t, x.y, tracker_.left(j, events_), false);
     events_.clear();
     return true;
@@ -477,8 +478,7 @@ PassageResult run_passage_probe(const core::Case& c, double diameter, const Pass
   cfg.pair_law = ContactLaw{};  // identically zero, and not even searched for: trials do not interact
   cfg.skip_pairs = true;
   cfg.deck_law = ContactLaw::between(c.material, c.deck_surface);
-  cfg.gravity = o.vertical ? Vec3{0.0, 0.0, -g}
-                           : Vec3{0.0, g * std::sin(design.incline_rad), -g * std::cos(design.incline_rad)};
+  cfg.gravity = o.vertical ? Vec3{0.0, 0.0, -g} : deck_frame_gravity(design.incline_rad);
   cfg.time_step = p.dt;
   cfg.skin = c.run.skin;
   cfg.box = {design.width, 0.0};
@@ -491,7 +491,7 @@ PassageResult run_passage_probe(const core::Case& c, double diameter, const Pass
   p.deck_static = cfg.motion.amplitude == 0.0;
   p.rest_speed2 = o.rest_speed_m_s * o.rest_speed_m_s;
   p.rest_steps = static_cast<std::int64_t>(std::ceil(o.rest_time_s / p.dt));
-  p.pass_below = -p.deck.thickness() - p.radius;
+  p.pass_below = p.deck.pass_level(p.radius);
 
   // Draw every trial before simulating any, three numbers each whatever the mode, so that a seed gives
   // the same positions with and without --static / --vertical.

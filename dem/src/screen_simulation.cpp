@@ -61,8 +61,7 @@ EngineConfig engine_config(const core::Case& c, int threads) {
   EngineConfig e;
   e.pair_law = ContactLaw::between(c.material, c.material.surface);
   e.deck_law = ContactLaw::between(c.material, c.deck_surface);
-  const double g = core::units::kGravity, th = c.design.incline_rad;
-  e.gravity = {0.0, g * std::sin(th), -g * std::cos(th)};  // deck frame: the deck descends along +Y
+  e.gravity = deck_frame_gravity(c.design.incline_rad);
   e.time_step = c.run.time_step_s;
   e.skin = c.run.skin;
   e.box = {c.design.width, 0.0};
@@ -155,7 +154,7 @@ void ScreenSimulation::record_outflow() {
   const auto& p = engine_.particles();
   const Vec3 shift = engine_.deck_displacement();
   const Vec3 vdeck = engine_.deck_velocity();
-  const double t = engine_.time(), thickness = case_.design.thickness, length = case_.design.length;
+  const double t = engine_.time();
   tracker_.reserve(counters_.next_id);  // no state is added from the threads
   const int threads = engine_.config().threads;
   thread_buf_.resize(static_cast<std::size_t>(threads));
@@ -174,9 +173,10 @@ void ScreenSimulation::record_outflow() {
       if (!engine_.alive(i)) continue;
       const Vec3 x = p.x[i] - shift;
       const double r = p.radius[i];
-      if (x.z < -thickness - r) {  // centre below the bottom face by more than its radius: undersize
+      const PerforatedDeck::Fate fate = deck_.fate(x, r);
+      if (fate == PerforatedDeck::Fate::kPassed) {
         buf.leaving.push_back({i, core::OutflowKind::kUndersize, x.y});
-      } else if (x.y > length) {  // over the discharge end: oversize
+      } else if (fate == PerforatedDeck::Fate::kOversize) {
         buf.leaving.push_back({i, core::OutflowKind::kOversize, x.y});
       } else if (tracker_.watches(p.id[i], x.z - r)) {
         const bool near_deck = x.z - r <= tracker_.gap(r);  // within the attempt gap of the top plane

@@ -12,6 +12,7 @@
 
 #include "sift/core/errors.hpp"
 #include "sift/core/screen_design.hpp"
+#include "sift/dem/deck.hpp"
 #include "sift/dem/perforated_deck.hpp"
 
 namespace {
@@ -620,6 +621,39 @@ TEST(PerforatedDeck, FuzzBoundedOutputNoNaN) {
     EXPECT_EQ(deck.touches({0.01, 0.01, 0.0}, -1e-3, buf.data()), 0);
     EXPECT_EQ(deck.touches({INFINITY, 0.01, 0.0}, 1e-3, buf.data()), 0);
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The screen's outflow rule (PerforatedDeck::fate, shared by the simulation and the probe): passed only
+// once the centre is more than one radius below the bottom face (it can no longer touch the plate),
+// oversize only past the discharge end, on the deck everywhere else — also inside a hole column.
+TEST(PerforatedDeckFate, PassesBelowTheBottomFaceAndLeavesPastTheEnd) {
+  const auto d = rect_design();
+  const PerforatedDeck deck(d);
+  const double r = 0.5e-3, t = d.thickness, L = d.length;
+  using Fate = PerforatedDeck::Fate;
+  EXPECT_EQ(deck.fate({1e-3, 0.5 * L, -t - r + 1e-9}, r), Fate::kOnDeck);  // still touching the bottom face
+  EXPECT_EQ(deck.fate({1e-3, 0.5 * L, -t - r - 1e-9}, r), Fate::kPassed);
+  EXPECT_EQ(deck.fate({1e-3, L - 1e-9, 2 * r}, r), Fate::kOnDeck);
+  EXPECT_EQ(deck.fate({1e-3, L + 1e-9, 2 * r}, r), Fate::kOversize);
+  EXPECT_EQ(deck.fate({1e-3, L + 1e-3, -t - r - 1e-3}, r),
+            Fate::kPassed);  // below the plane: it went through
+  EXPECT_DOUBLE_EQ(deck.pass_level(r), -t - r);
+}
+
+// Gravity in the deck frame of a 15 deg incline: |g| = 9.81 m/s^2, down the deck along +Y by g sin 15,
+// into it by g cos 15.
+TEST(DeckFrameGravity, TiltsGravityByTheIncline) {
+  const double th = 15.0 * M_PI / 180.0;
+  const Vec3 g = sift::dem::deck_frame_gravity(th);
+  EXPECT_DOUBLE_EQ(g.x, 0.0);
+  EXPECT_NEAR(norm(g), 9.81, 1e-12);
+  EXPECT_NEAR(g.y, 9.81 * std::sin(th), 1e-12);
+  EXPECT_NEAR(g.z, -9.81 * std::cos(th), 1e-12);
+  EXPECT_NEAR(sift::dem::deck_frame_gravity(0.0).y, 0.0, 1e-15);
 }
 
 }  // namespace

@@ -41,6 +41,20 @@ class PerforatedDeck {
   /// the plate. Hole indices are j * holes_x + i.
   std::int64_t hole_at(double x, double y) const;
 
+  /// Where a sphere with centre `centre` (deck frame) stands with this deck: through it once the centre
+  /// is more than one radius below the bottom face (it can no longer touch the plate), over the
+  /// discharge end once the centre is past y = L, else still on it. The one rule of the screen simulation
+  /// and the passage probe (docs/physics.md, "Attempts and outflow").
+  enum class Fate { kOnDeck, kPassed, kOversize };
+  Fate fate(const Vec3& centre, double radius) const {
+    if (centre.z < pass_level(radius)) return Fate::kPassed;
+    if (centre.y > length_) return Fate::kOversize;
+    return Fate::kOnDeck;
+  }
+
+  /// The centre height below which a sphere of `radius` has passed (fate()).
+  double pass_level(double radius) const { return -thickness_ - radius; }
+
   double width() const { return width_; }
   double length() const { return length_; }
   double thickness() const { return thickness_; }
