@@ -80,12 +80,6 @@ void release_rows(const PerforatedDeck& deck, double pitch_y, double& y_lo, doub
 
 }  // namespace
 
-double geometric_passage_probability(const core::ScreenDesign& design, double diameter) {
-  if (!(diameter < std::min(design.aperture_x, design.aperture_y))) return 0.0;
-  return (design.aperture_x - diameter) * (design.aperture_y - diameter) /
-         (design.pitch_x() * design.pitch_y());
-}
-
 double passage_time_step(const core::Case& c, double diameter, const PassageProbeOptions& o) {
   const double v = std::max(c.run.max_impact_speed_m_s, impact_speed(c, o));
   const core::TimeStepLimits limits = core::time_step_limits(c.material, diameter, v);
@@ -566,7 +560,7 @@ PassageResult run_passage_probe(const core::Case& c, double diameter, const Pass
   r.diameter = diameter;
   r.trials = o.trials;
   r.time_step_s = p.dt;
-  r.geometric_probability = geometric_passage_probability(design, diameter);
+  r.geometric_probability = design.geometric_probability(diameter);
   std::int64_t attempts_sum = 0;
   std::int64_t travel_attempts = 0;
   double travel = 0;

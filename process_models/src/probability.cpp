@@ -44,8 +44,7 @@ void check_parameters(std::span<const ParameterDescriptor> descriptors, std::spa
 }
 
 double GeometricProbability::probability(const core::ScreenDesign& s, double d, std::span<const double>) {
-  if (d >= std::min(s.aperture_x, s.aperture_y)) return 0.0;
-  return (s.aperture_x - d) * (s.aperture_y - d) / (s.pitch_x() * s.pitch_y());
+  return s.geometric_probability(d);
 }
 
 std::vector<ParameterDescriptor> ExponentProbability::parameters() {

@@ -57,13 +57,13 @@ bool in_window(const sift::core::ScreenDesign& d, double x, double y, double dia
 
 TEST(PassageProbe, GeometricProbabilityClosedForm) {
   sift::core::ScreenDesign d;  // 3.5 x 3.5 mm holes, 3.0 mm bars
-  EXPECT_NEAR(geometric_passage_probability(d, 1.0 * kMm), 2.5 * 2.5 / (6.5 * 6.5), 1e-15);
-  EXPECT_NEAR(geometric_passage_probability(d, 3.0 * kMm), 0.5 * 0.5 / (6.5 * 6.5), 1e-15);
-  EXPECT_EQ(geometric_passage_probability(d, 3.5 * kMm), 0.0);
-  EXPECT_EQ(geometric_passage_probability(d, 5.0 * kMm), 0.0);
+  EXPECT_NEAR(d.geometric_probability(1.0 * kMm), 2.5 * 2.5 / (6.5 * 6.5), 1e-15);
+  EXPECT_NEAR(d.geometric_probability(3.0 * kMm), 0.5 * 0.5 / (6.5 * 6.5), 1e-15);
+  EXPECT_EQ(d.geometric_probability(3.5 * kMm), 0.0);
+  EXPECT_EQ(d.geometric_probability(5.0 * kMm), 0.0);
   d.aperture_y = 7.0 * kMm;  // a slot: the shorter side decides
-  EXPECT_NEAR(geometric_passage_probability(d, 2.0 * kMm), 1.5 * 5.0 / (6.5 * 10.0), 1e-15);
-  EXPECT_EQ(geometric_passage_probability(d, 3.6 * kMm), 0.0);
+  EXPECT_NEAR(d.geometric_probability(2.0 * kMm), 1.5 * 5.0 / (6.5 * 10.0), 1e-15);
+  EXPECT_EQ(d.geometric_probability(3.6 * kMm), 0.0);
 }
 
 // Vertical drops on a static deck: a sphere passes without touching exactly when its release point lies in

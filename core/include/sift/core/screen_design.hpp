@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 // The geometry and motion of one screen deck: a perforated plate with a periodic lattice of
 // rectangular apertures a_x x a_y separated by bars b_x, b_y. X is across the deck (periodic),
 // Y along it from the feed end (y = 0) to the discharge end (y = L), Z normal to the deck.
@@ -25,6 +26,13 @@ struct ScreenDesign {
   /// a_x a_y / ((a_x + b_x)(a_y + b_y)).
   double open_area() const { return aperture_x * aperture_y / (pitch_x() * pitch_y()); }
   double shape_ratio() const { return aperture_y / aperture_x; }
+  /// Gaudin's geometric probability of passage (docs/models.md): (a_x - d)(a_y - d) / ((a_x + b_x)(a_y +
+  /// b_y)) for d < min(a_x, a_y), else 0 — the chance that the centre of a sphere falling straight down at
+  /// a uniform position clears every rim. The one definition of the passage probe and the process models.
+  double geometric_probability(double d) const {
+    if (!(d < std::min(aperture_x, aperture_y))) return 0.0;
+    return (aperture_x - d) * (aperture_y - d) / (pitch_x() * pitch_y());
+  }
 };
 
 /// The bar that keeps a given open area when one aperture side changes (the reference paper's

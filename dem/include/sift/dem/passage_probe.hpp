@@ -105,7 +105,7 @@ struct PassageResult {
   double p_ci_low = 0, p_ci_high = 0;                        // 95 % Wilson interval of p_first_attempt
   double p_no_contact_ci_low = 0, p_no_contact_ci_high = 0;  // 95 % Wilson interval of p_no_contact
   double mean_attempts_to_pass = 0;                          // over passed trials; NaN when none passed
-  double geometric_probability = 0;  // geometric_passage_probability() of the case's deck
+  double geometric_probability = 0;  // core::ScreenDesign::geometric_probability of the case's deck
   double time_step_s = 0;            // the step used
 
   // The full simulation's attempt statistics over the trials' histories {closed_attempts, passed}.
@@ -123,10 +123,6 @@ struct PassageResult {
 
   std::vector<PassageTrial> trials_detail;  // with keep_trials, in trial order
 };
-
-/// (a_x - d)(a_y - d) / ((a_x + b_x)(a_y + b_y)) for d < min(a_x, a_y), else 0: the chance that the
-/// centre of a sphere falling straight down at a uniform position clears every rim.
-double geometric_passage_probability(const core::ScreenDesign& design, double diameter);
 
 /// The time step for the probe of one diameter: the case's run.time_step_s, unless it exceeds the
 /// stability limit for this (possibly smaller than any fed) diameter at the probe's impact speed, in
