@@ -1,4 +1,5 @@
 sift_add_test(test_case_loader test_case_loader.cpp LIBS sift_core LABELS unit)
+target_compile_definitions(test_case_loader PRIVATE SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sift_add_test(test_attempt_stats test_attempt_stats.cpp LIBS sift_core LABELS unit)
 # The run-file test also opens the file with the HDF5 C API to compare datasets byte for byte.
 sift_add_test(test_run_file test_run_file.cpp LIBS sift_core hdf5::hdf5 LABELS unit)

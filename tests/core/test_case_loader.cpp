@@ -1,6 +1,7 @@
 // Case files: valid cases load with SI values; every kind of bad input is an InputError that names the key.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 
 #include "../common/case_toml.hpp"
@@ -140,3 +141,20 @@ TEST(CaseLoader, FuzzedInputsNeverCrash) {
 }
 
 }  // namespace
+
+// Every case shipped in data/cases loads (a broken one would only show when a user runs it), and the
+// industrial section is the size its comments state: 1.3 m x 2.4 m, 9.1 kg/s.
+TEST(CaseLoader, ShippedCasesLoad) {
+  const std::filesystem::path dir = std::filesystem::path(SIFT_SOURCE_DIR) / "data" / "cases";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW(sift::core::load_case(e.path().string())) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 10);
+  const auto c = sift::core::load_case((dir / "industrial.toml").string());
+  EXPECT_DOUBLE_EQ(c.design.width, 1.3);
+  EXPECT_DOUBLE_EQ(c.design.length, 2.4);
+  EXPECT_DOUBLE_EQ(c.feed.mass_rate_kg_s, 9.1);
+}
