@@ -1,6 +1,9 @@
 #include "sift/calibration/fit_file.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -12,6 +15,16 @@ namespace {
 
 using core::units::to_mm;
 using nlohmann::json;
+
+// The most degrees of freedom a fit can have (points minus parameters); beyond it the t multiplier is the
+// normal quantile to all digits anyway.
+constexpr std::int64_t kMaxDof = 1'000'000'000;
+
+std::string fmt(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", x);
+  return b;
+}
 
 json number(double x) {
   return std::isfinite(x) ? json(x) : json(nullptr);
@@ -125,7 +138,9 @@ FittedModel parse_fit_json(const std::string& text, const std::string& origin) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double's range (1e400), which the JSON grammar
+    // allows but a double cannot hold (docs/testing.md, "Fuzzing").
     throw core::InputError(origin, "(not JSON)", std::string("a fit.json written by sift fit: ") + e.what());
   }
   FittedModel f;
@@ -141,33 +156,75 @@ FittedModel parse_fit_json(const std::string& text, const std::string& origin) {
                              "a number");
     f.parameters.emplace_back(name, v->get<double>());
   }
-  if (j.contains("dof") && j["dof"].is_number_integer()) f.dof = j["dof"].get<int>();
-  if (j.contains("confidence") && j["confidence"].is_number()) f.confidence = j["confidence"].get<double>();
-  if (j.contains("covariance") && j["covariance"].is_object()) {
+  // dof and confidence set the t multiplier of every interval: present, they must be usable, rather than
+  // quietly ignored (a string "3") or wrapped (an integer beyond int).
+  if (j.contains("dof")) {
+    const json& d = j["dof"];
+    if (!d.is_number_integer() || d.get<std::int64_t>() < 0 || d.get<std::int64_t>() > kMaxDof ||
+        (d.is_number_unsigned() && d.get<std::uint64_t>() > static_cast<std::uint64_t>(kMaxDof)))
+      throw core::InputError(origin + ": dof", d.dump(),
+                             "an integer in [0, " + std::to_string(kMaxDof) + "]");
+    f.dof = static_cast<int>(d.get<std::int64_t>());
+  }
+  if (j.contains("confidence")) {
+    const json& c = j["confidence"];
+    if (!c.is_number() || !(c.get<double>() > 0 && c.get<double>() < 1))
+      throw core::InputError(origin + ": confidence", c.dump(), "a number in (0, 1)");
+    f.confidence = c.get<double>();
+  }
+  if (j.contains("covariance") && !j["covariance"].is_null()) {
     const json& c = j["covariance"];
     const std::string where = origin + ": covariance";
-    if (!c.contains("names") || !c["names"].is_array() || !c.contains("working") || !c["working"].is_array())
+    if (!c.is_object() || !c.contains("names") || !c["names"].is_array() || !c.contains("working") ||
+        !c["working"].is_array())
       throw core::InputError(where, c.dump().substr(0, 80), "{names: [...], working: [[...]]}");
     for (const auto& n : c["names"]) {
       if (!n.is_string()) throw core::InputError(where + ".names", n.dump(), "parameter names");
-      f.covariance_names.push_back(n.get<std::string>());
+      const std::string name = n.get<std::string>();
+      if (std::find(f.covariance_names.begin(), f.covariance_names.end(), name) != f.covariance_names.end())
+        throw core::InputError(where + ".names", "\"" + name + "\" twice", "each parameter once");
+      f.covariance_names.push_back(name);
     }
     const std::size_t k = f.covariance_names.size();
     if (c["working"].size() != k)
       throw core::InputError(where + ".working", std::to_string(c["working"].size()) + " rows",
                              std::to_string(k) + " rows");
+    bool any_null = false;
     for (const auto& row : c["working"]) {
       if (!row.is_array() || row.size() != k)
         throw core::InputError(where + ".working", row.dump().substr(0, 80),
                                std::to_string(k) + " numbers (or null)");
       for (const auto& x : row) {
-        if (x.is_null())
+        if (x.is_null()) {
+          any_null = true;
           f.working_covariance.push_back(std::nan(""));
-        else if (x.is_number())
+        } else if (x.is_number()) {
           f.working_covariance.push_back(x.get<double>());
-        else
+        } else {
           throw core::InputError(where + ".working", x.dump(), "a number or null");
+        }
       }
+    }
+    // sift fit writes null for a covariance it could not compute (every entry, or those that were not
+    // finite): the fit then has no intervals, and the NaN entries say so to every user of it. A covariance
+    // of numbers only must be one: a variance >= 0 on the diagonal, symmetric.
+    if (!any_null) {
+      for (std::size_t a = 0; a < k; ++a) {
+        const double v = f.working_covariance[a * k + a];
+        if (!(v >= 0))
+          throw core::InputError(where + ".working[" + std::to_string(a) + "][" + std::to_string(a) + "]",
+                                 fmt(v), "a variance >= 0");
+      }
+      for (std::size_t a = 0; a < k; ++a)
+        for (std::size_t b = a + 1; b < k; ++b) {
+          const double x = f.working_covariance[a * k + b], y = f.working_covariance[b * k + a];
+          const double scale = std::sqrt(f.working_covariance[a * k + a] * f.working_covariance[b * k + b]);
+          if (!(std::abs(x - y) <= 1e-9 * std::max({std::abs(x), std::abs(y), scale})))
+            throw core::InputError(where + ".working[" + std::to_string(a) + "][" + std::to_string(b) + "]",
+                                   fmt(x),
+                                   "the value of working[" + std::to_string(b) + "][" + std::to_string(a) +
+                                       "] = " + fmt(y) + " (a covariance is symmetric)");
+        }
     }
   }
   return f;
@@ -192,6 +249,17 @@ std::vector<double> parameter_vector(const process_models::ModelEntry& model, co
                              "a value for every parameter of " + model.name);
   }
   process_models::check_parameters(model.parameters, v);
+  // A covariance over other parameters than the model's would be dropped without a word by its readers
+  // (sift predict, optimize), and the predictions would come without their intervals: refuse it.
+  const std::size_t k = model.parameters.size();
+  if (!fitted.covariance_names.empty()) {
+    if (fitted.covariance_names.size() != k)
+      throw core::InputError(origin + ": covariance.names",
+                             std::to_string(fitted.covariance_names.size()) + " names",
+                             "the " + std::to_string(k) + " parameters of " + model.name + ", each once");
+    for (const auto& name : fitted.covariance_names)
+      model.parameter_index(name, origin + ": covariance.names");
+  }
   return v;
 }
 

@@ -268,9 +268,10 @@ std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> dia
       travel[c] += o.y - it->second;
     }
     if (o.kind == OutflowKind::kUndersize) {
-      if (o.attempts < 1)
+      if (o.attempts < 1 || o.attempts > kMaxAttemptsPerParticle)
         throw InputError("events/outflow attempts", std::to_string(o.attempts),
-                         ">= 1 for an undersize particle (the passing attempt counts)");
+                         "1.." + std::to_string(kMaxAttemptsPerParticle) +
+                             " for an undersize particle (the passing attempt counts)");
       auto& h = out[c].attempts_to_pass_histogram;
       if (h.size() < static_cast<std::size_t>(o.attempts)) h.resize(static_cast<std::size_t>(o.attempts), 0);
       ++h[static_cast<std::size_t>(o.attempts) - 1];
@@ -329,7 +330,10 @@ PassingResult compute_passing(const ScreenDesign& design, std::span<const double
     r.classes[c].passed_count += 1;
     r.classes[c].passed_mass_kg += o.mass_kg;
     // A particle can pass a hole that straddles y = L or sit a rounding error outside [0, L]: it belongs
-    // to the end segment, not outside the deck.
+    // to the end segment, not outside the deck. A y that is not a number belongs nowhere (clamping NaN
+    // gives NaN, and its cast to an index is undefined).
+    if (!std::isfinite(o.y))
+      throw InputError("events/outflow y", std::to_string(o.y), "a finite along-deck position (m)");
     const double s = std::floor(o.y / design.length * segments);
     const auto k = static_cast<std::size_t>(std::clamp(s, 0.0, static_cast<double>(segments - 1)));
     segment_mass[c][k] += o.mass_kg;

@@ -22,6 +22,18 @@ using detail::TableReader;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// A length read in mm, in m. A value > 0 in mm can still be 0 or subnormal in m (5e-324 mm): refused here,
+// naming the field, rather than turning into a zero pitch, sphere mass or time step later (docs/testing.md,
+// "Fuzzing").
+double positive_length_m(double mm, const std::string& field) {
+  const double m = units::from_mm(mm);
+  if (!(m >= std::numeric_limits<double>::min()))
+    throw InputError(field, fmt_num(mm),
+                     "a length of at least " + fmt_num(units::to_mm(std::numeric_limits<double>::min())) +
+                         " mm (a normal double in m)");
+  return m;
+}
+
 const toml::table* section(const toml::table& root, const std::string& name, bool required) {
   const auto* node = root.get(name);
   if (!node) {
@@ -37,15 +49,15 @@ void read_deck(const toml::table& root, Case& c) {
   TableReader r(section(root, "deck", true), "deck");
   auto& d = c.design;
   d.name = r.string("name").value_or("");
-  d.aperture_x = units::from_mm(*r.number("aperture_x_mm", 0, 1000, true, true));
-  d.aperture_y = units::from_mm(*r.number("aperture_y_mm", 0, 1000, true, true));
-  d.bar_x = units::from_mm(*r.number("bar_x_mm", 0, 1000, true, true));
-  d.bar_y = units::from_mm(*r.number("bar_y_mm", 0, 1000, true, true));
-  d.length = units::from_mm(*r.number("length_mm", 0, 1e5, true, true));
-  d.thickness = units::from_mm(*r.number("thickness_mm", 0, 100, true, true));
+  d.aperture_x = positive_length_m(*r.number("aperture_x_mm", 0, 1000, true, true), "deck.aperture_x_mm");
+  d.aperture_y = positive_length_m(*r.number("aperture_y_mm", 0, 1000, true, true), "deck.aperture_y_mm");
+  d.bar_x = positive_length_m(*r.number("bar_x_mm", 0, 1000, true, true), "deck.bar_x_mm");
+  d.bar_y = positive_length_m(*r.number("bar_y_mm", 0, 1000, true, true), "deck.bar_y_mm");
+  d.length = positive_length_m(*r.number("length_mm", 0, 1e5, true, true), "deck.length_mm");
+  d.thickness = positive_length_m(*r.number("thickness_mm", 0, 100, true, true), "deck.thickness_mm");
   d.incline_rad = units::from_deg(*r.number("incline_deg", -45, 45, true));
   const double width_mm = *r.number("width_mm", 0, 1e5, true, true);
-  d.width = units::from_mm(width_mm);
+  d.width = positive_length_m(width_mm, "deck.width_mm");
   // X is periodic: the width must hold a whole number of pitches, or the hole lattice would not close.
   const double n = d.width / d.pitch_x();
   const double nearest = std::max(1.0, std::round(n));
@@ -107,12 +119,18 @@ void read_feed(const toml::table& root, Case& c) {
     if (k > 0 && d[k] <= d[k - 1])
       throw InputError("feed.diameters_mm[" + std::to_string(k) + "]", fmt_num(d[k]),
                        "increasing diameters (greater than " + fmt_num(d[k - 1]) + ")");
-    f.classes.push_back({units::from_mm(d[k]), w[k]});
+    const std::string field = "feed.diameters_mm[" + std::to_string(k) + "]";
+    const double d_m = positive_length_m(d[k], field);
+    // Increasing in mm can still be equal in m (two values a rounding apart).
+    if (k > 0 && !(d_m > f.classes.back().diameter))
+      throw InputError(field, fmt_num(d[k]), "increasing diameters (greater than " + fmt_num(d[k - 1]) + ")");
+    f.classes.push_back({d_m, w[k]});
   }
   f.zone_start =
       units::from_mm(r.number("zone_start_mm", 0, units::to_mm(c.design.length), false).value_or(0.0));
-  f.zone_length = units::from_mm(
-      r.number("zone_length_mm", 0, units::to_mm(c.design.length), false, true).value_or(50.0));
+  f.zone_length = positive_length_m(
+      r.number("zone_length_mm", 0, units::to_mm(c.design.length), false, true).value_or(50.0),
+      "feed.zone_length_mm");
   if (f.zone_start + f.zone_length > c.design.length * (1 + 1e-12))
     throw InputError("feed.zone_length_mm", fmt_num(units::to_mm(f.zone_length)),
                      "a feed zone inside the deck (zone_start_mm + zone_length_mm <= length_mm)");
@@ -129,11 +147,21 @@ void read_run(const toml::table& root, Case& c) {
   run.snapshot_every_s = r.number("snapshot_every_s", 0, kInf, false, true).value_or(0.05);
   run.checkpoint_every_s = r.number("checkpoint_every_s", 0, kInf, false, true).value_or(0.5);
   run.max_impact_speed_m_s = r.number("max_impact_speed_m_s", 0, 100, false, true).value_or(1.0);
-  run.skin = units::from_mm(r.number("skin_mm", 0, 100, false, true).value_or(0.5));
+  run.skin = positive_length_m(r.number("skin_mm", 0, 100, false, true).value_or(0.5), "run.skin_mm");
   run.segments = static_cast<int>(r.integer("segments", 1, 10000, false).value_or(10));
   run.seed = static_cast<std::uint64_t>(
       r.integer("seed", 0, std::numeric_limits<int64_t>::max(), false).value_or(1));
   const auto limits = time_step_limits(c.material, smallest_diameter(c.feed), run.max_impact_speed_m_s);
+  // Extreme but in-range inputs (a density of 1e-300 kg/m3, a diameter of 1e-300 mm) make the sphere's
+  // mass, and so the contact time and every time step, 0 or NaN: no step could run the case.
+  if (!(std::isfinite(limits.stability) && limits.stability > 0 && std::isfinite(limits.recommended) &&
+        limits.recommended > 0))
+    throw InputError("run.time_step_s", fmt_num(limits.recommended) + " s (recommended)",
+                     "a time step > 0: the contact time of the smallest sphere (feed.diameters_mm[0] = " +
+                         fmt_num(units::to_mm(smallest_diameter(c.feed))) +
+                         ", material.density_kg_m3 = " + fmt_num(c.material.density_kg_m3) +
+                         ", material.young_pa = " + fmt_num(c.material.young_pa) +
+                         ") must be a finite number of seconds > 0; use less extreme values");
   if (auto dt = r.number("time_step_s", 0, kInf, false, true)) {
     if (*dt > limits.stability) {
       throw InputError("run.time_step_s", fmt_num(*dt),

@@ -283,15 +283,19 @@ std::vector<MeasuredDesign> parse_measured_csv(const std::string& text, const st
         throw InputError(w.at(kZoneStart), fmt(*v[kZoneStart]), "[0, length_mm = " + fmt(length) + "]");
       if (v[kZoneLength] && *v[kZoneLength] > length)
         throw InputError(w.at(kZoneLength), fmt(*v[kZoneLength]), "(0, length_mm = " + fmt(length) + "]");
-      if (v[kZoneStart] || v[kZoneLength]) {
-        const double start = v[kZoneStart].value_or(0.0), zone = v[kZoneLength].value_or(50.0);
-        if (start + zone > length * (1 + 1e-12)) {
-          const int c = v[kZoneLength] ? kZoneLength : kZoneStart;
-          throw InputError(w.at(c), fmt(*v[c]),
-                           "a feed zone on the deck: zone_start_mm + zone_length_mm (default 50) <= "
-                           "length_mm = " +
-                               fmt(length));
-        }
+      // Without either column the default zone (0 to 50 mm) must fit too: a shorter deck would have its
+      // particles fed beyond its end (docs/testing.md, "Fuzzing").
+      const double start = v[kZoneStart].value_or(0.0), zone = v[kZoneLength].value_or(50.0);
+      if (start + zone > length * (1 + 1e-12)) {
+        if (!v[kZoneStart] && !v[kZoneLength])
+          throw InputError(w.at(kLength), fmt(length),
+                           ">= 50, the default feed zone (0 to 50 mm), or zone_start_mm and zone_length_mm "
+                           "columns that put the feed zone on the deck");
+        const int c = v[kZoneLength] ? kZoneLength : kZoneStart;
+        throw InputError(w.at(c), fmt(*v[c]),
+                         "a feed zone on the deck: zone_start_mm + zone_length_mm (default 50) <= "
+                         "length_mm = " +
+                             fmt(length));
       }
     } else {
       for (int c = kDesign + 1; c < kColumnCount; ++c) {

@@ -151,8 +151,10 @@ class TableReader {
     if (!table_) return;
     for (const auto& [k, v] : *table_) {
       const std::string key(k.str());
+      // An empty key ("" = 1) is shown quoted, so that the message names it.
       if (!used_.count(key))
-        throw InputError(name_ + "." + key, describe(v), "no such key in [" + name_ + "]");
+        throw InputError(name_ + "." + (key.empty() ? std::string("\"\"") : key), describe(v),
+                         "no such key in [" + name_ + "]");
     }
   }
 
@@ -182,10 +184,54 @@ class TableReader {
   std::set<std::string> used_;
 };
 
+/// toml++ 3.3.0 (Debian 12) tests a non-ASCII character for Unicode whitespace with a table that reaches
+/// __builtin_unreachable (undefined behaviour) for most of U+00A1..U+0499 and more (found by fuzzing:
+/// docs/testing.md, "Fuzzing"). It makes that test on such a character in code (outside strings and
+/// comments, where TOML allows none) and after a backslash in a string (a line-ending backslash trims
+/// whitespace). So a document reaches toml++ only when (1) no backslash is followed, past whitespace, by a
+/// non-ASCII byte (no TOML escape is), and (2) its copy with every non-ASCII byte replaced by '~' parses:
+/// '~' is valid inside strings and comments and nowhere else, so the copy parses exactly when every
+/// non-ASCII byte is inside a string or a comment, and toml++ never sees a non-ASCII byte while parsing it.
+/// Throws an InputError with the copy's parse error or the backslash's position; returns when the original
+/// may be parsed.
+inline void refuse_what_toml_cannot_parse(const std::string& text, const std::string& origin) {
+  std::size_t line = 1, column = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    ++column;
+    if (text[i] == '\n') {
+      ++line;
+      column = 0;
+    } else if (text[i] == '\\') {
+      const std::size_t next = text.find_first_not_of(" \t\r\n", i + 1);
+      if (next < text.size() && static_cast<unsigned char>(text[next]) >= 0x80)
+        throw InputError(origin + ":" + std::to_string(line) + ":" + std::to_string(column), "(TOML syntax)",
+                         "valid TOML: a backslash followed by an escape (b t n f r \" \\ u U) or a line end");
+    }
+  }
+  std::string ascii = text;
+  bool any = false;
+  for (char& c : ascii)
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      c = '~';
+      any = true;
+    }
+  if (!any) return;
+  try {
+    (void)toml::parse(ascii, origin);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream where;
+    where << origin << ":" << e.source().begin.line << ":" << e.source().begin.column;
+    throw InputError(where.str(), "(TOML syntax)",
+                     "valid TOML, with non-ASCII characters only in strings and comments: " +
+                         std::string(e.description()));
+  }
+}
+
 /// The TOML document in `text`, or an InputError naming origin:line:column and what the parser says.
 /// Each root key must be one of `sections` (the file kind's tables): anything else is a typo.
 inline toml::table parse_toml(const std::string& text, const std::string& origin,
                               const std::set<std::string>& sections, const std::string& sections_list) {
+  refuse_what_toml_cannot_parse(text, origin);
   toml::table root;
   try {
     root = toml::parse(text, origin);
@@ -197,7 +243,8 @@ inline toml::table parse_toml(const std::string& text, const std::string& origin
   }
   for (const auto& [k, v] : root)
     if (!sections.count(std::string(k.str())))
-      throw InputError(std::string(k.str()), "(unknown section)", sections_list);
+      throw InputError(k.str().empty() ? std::string("\"\" (an empty key)") : std::string(k.str()),
+                       "(unknown section)", sections_list);
   return root;
 }
 

@@ -25,7 +25,8 @@ std::size_t ModelEntry::parameter_index(std::string_view parameter, const std::s
     if (parameters[k].name == parameter) return k;
     names += (k ? ", " : "") + parameters[k].name;
   }
-  throw core::InputError(field, std::string(parameter),
+  // An empty name is shown as "" so that the message still shows a value.
+  throw core::InputError(field, parameter.empty() ? std::string("\"\"") : std::string(parameter),
                          "a parameter of " + name + (names.empty() ? " (it has none)" : ": " + names));
 }
 
@@ -69,7 +70,8 @@ ModelEntry find_model(std::string_view name) {
     if (m.name == name) return std::move(m);
     names += (names.empty() ? "" : ", ") + m.name;
   }
-  throw core::InputError("--model", std::string(name), "one of " + names);
+  throw core::InputError("--model", name.empty() ? std::string("\"\"") : std::string(name),
+                         "one of " + names);
 }
 
 }  // namespace sift::process_models

@@ -14,3 +14,5 @@ sift_add_test(test_bands test_bands.cpp LIBS sift_calibration LABELS unit)
 sift_add_test(test_multifidelity test_multifidelity.cpp LIBS sift_calibration LABELS unit)
 # Screen design by optimisation: goals on a model fitted to a synthetic series (calibration/optimize.hpp).
 sift_add_test(test_optimize test_optimize.cpp LIBS sift_calibration LABELS unit)
+# FIT.json and passage-probe JSON inputs that the fuzzers found mishandled (docs/testing.md, "Fuzzing").
+sift_add_test(test_json_inputs test_json_inputs.cpp LIBS sift_calibration LABELS unit)

@@ -4,3 +4,6 @@ sift_add_test(test_attempt_stats test_attempt_stats.cpp LIBS sift_core LABELS un
 sift_add_test(test_run_file test_run_file.cpp LIBS sift_core hdf5::hdf5 LABELS unit)
 sift_add_test(test_censoring test_censoring.cpp LIBS sift_core LABELS unit)
 sift_add_test(test_cpu test_cpu.cpp LIBS sift_core LABELS unit)
+# What the fuzzers found in the case, CSV and run-file readers (docs/testing.md, "Fuzzing"); it edits a run
+# file's values with the HDF5 C API.
+sift_add_test(test_input_hardening test_input_hardening.cpp LIBS sift_core hdf5::hdf5 LABELS unit)

@@ -71,6 +71,11 @@ struct LifeTable {
 };
 LifeTable life_table(std::span<const AttemptHistory> histories);
 
+/// The most attempts one particle may have made: an attempt count in an event row above it is an InputError
+/// (the histogram of attempts to pass has one entry per attempt number). A particle makes a few attempts
+/// per second on the deck; this allows for days.
+inline constexpr std::int32_t kMaxAttemptsPerParticle = 1'000'000;
+
 /// Per-class attempt statistics. `diameters` gives the classes (m); events of another class are an
 /// InputError (a damaged run file).
 std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> diameters,
