@@ -59,6 +59,44 @@ NeighborList::Grid NeighborList::make_grid(const Particles& p, std::span<const s
   return g;
 }
 
+double NeighborList::search_cell_size(const Particles& p, double skin) {
+  const std::size_t n = p.size();
+  if (n == 0) return skin > 0 ? skin : 1e-3;
+  // A sample of the radii (every k-th sphere) stands for the distribution.
+  const std::size_t step = std::max<std::size_t>(1, n / 2048);
+  std::vector<double> r;
+  double volume = 0;
+  for (std::size_t i = 0; i < n; i += step) {
+    r.push_back(p.radius[i]);
+    volume += 4.0 / 3.0 * 3.141592653589793 * p.radius[i] * p.radius[i] * p.radius[i];
+  }
+  const auto [lo, hi] = std::minmax_element(r.begin(), r.end());
+  const double h_min = 2.0 * *lo + skin, h_max = 2.0 * *hi + skin;
+  // Spheres per volume in a packed bed (solid fraction 0.6), where the search costs most.
+  const double density = 0.6 * static_cast<double>(r.size()) / volume;
+  // Cost of a row, in distance tests: each cell visited (its stencil test, its bounds, a cache miss on
+  // them) about as much as ten candidates (measured: on the bench's equal numbers of 1.5-5 mm spheres
+  // the smallest cells made the build 2.7 times dearer than cells of 2 R_max + skin), plus the
+  // candidates in the (2 span + 1)^3 cells a sphere of reach 2 R + skin visits.
+  constexpr double kCellCost = 10.0;
+  double best = h_min, best_cost = std::numeric_limits<double>::max();
+  constexpr int kSizes = 12;
+  for (int k = 0; k <= kSizes; ++k) {
+    const double h = h_min * std::pow(h_max / h_min, static_cast<double>(k) / kSizes);
+    double cost = 0;
+    for (double ri : r) {
+      const double span = std::ceil((2.0 * ri + skin) / h);
+      const double cells = (2.0 * span + 1.0) * (2.0 * span + 1.0) * (2.0 * span + 1.0);
+      cost += cells * (kCellCost + density * h * h * h);
+    }
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = h;
+    }
+  }
+  return best;
+}
+
 int NeighborList::cell_of(const Grid& g, const Vec3& x) const {
   const double c[3] = {x.x, x.y, x.z};
   int idx[3];
@@ -97,13 +135,11 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
   skin_ = skin;
   const std::size_t n = p.size();
   owned = std::min(owned, n);
-  // Cells as large as the shortest interaction (two smallest radii plus the skin), searched as far as each
-  // sphere reaches (docs/performance.md, "Polydisperse cell search"): in a bed of 1-5 mm spheres cells
-  // sized for two 5 mm spheres hold dozens of 1 mm ones, and every sphere tested all of 27 such cells.
-  double rmin = std::numeric_limits<double>::max();
-  for (double r : p.radius) rmin = std::min(rmin, r);
-  if (n == 0) rmin = 0;
-  const Grid g = make_grid(p, {}, box, 2.0 * rmin + skin);
+  // Cells searched as far as each sphere reaches (docs/performance.md, "Polydisperse cell search"), of the
+  // size that costs least for this size distribution: in a bed of 1-5 mm spheres cells sized for two 5 mm
+  // spheres hold dozens of 1 mm ones (every sphere tested all of 27 such cells), while cells sized for two
+  // 1 mm spheres make a 5 mm one visit hundreds of them.
+  const Grid g = make_grid(p, {}, box, search_cell_size(p, skin));
   const int ncell = g.n[0] * g.n[1] * g.n[2];
   // Particles grouped by cell (ascending slot within a cell) with one array of ncell + 1 entries, the
   // grid being fine: counts, then their running sum (each cell's end), then filled backwards from the ends.

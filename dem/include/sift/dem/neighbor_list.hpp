@@ -105,6 +105,9 @@ class NeighborList {
                  double min_cell) const;
 
   int cell_of(const Grid& g, const Vec3& x) const;
+  /// The search cell edge, between 2 R_min + skin and 2 R_max + skin, that minimises the estimated cost
+  /// of the row search over this size distribution.
+  static double search_cell_size(const Particles& p, double skin);
 
   std::vector<std::uint32_t> offsets_, neighbor_, owner_;
   std::vector<TangentialHistory> history_;
