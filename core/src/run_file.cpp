@@ -947,10 +947,12 @@ RunData read_run(const std::string& path, std::optional<double> steady_from_s) {
                                              std::numeric_limits<double>::min(), 1e6, path, kParameters,
                                              "end_time_s", " (as run.end_time_s)");
     if (h5::has_attr(g.get(), "steady_from_s")) {
+      // Not held below end_time_s: a short window of a case (`sift simulate --end-time` before the case's
+      // steady_from_s) is a valid run, analysed with --steady-from.
       const double v = h5::read_attr_f64(g.get(), "steady_from_s", path, kParameters);
-      if (!(v >= 0 && v < r.config.run.end_time_s))
+      if (!(v >= 0 && v <= 1e6))
         throw InputError(path + ":" + kParameters + "@steady_from_s", fmt_value(v),
-                         "a number in [0, end_time_s = " + fmt_value(r.config.run.end_time_s) + ")");
+                         "a number in [0, 1e6] s (as run.steady_from_s)");
       r.config.run.steady_from_s = v;
     }
     if (h5::has_attr(g.get(), "segments")) {

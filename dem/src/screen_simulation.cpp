@@ -129,7 +129,12 @@ void ScreenSimulation::feed_batch() {
       placed = true;
       for (const auto& q : near) {
         Vec3 d = x - q.x;
-        d.x -= width * std::round(d.x / width);
+        // Both x in [0, width) (engine positions are wrapped): one period at most, without a division
+        // and std::round per pair of the O(band x batch) test.
+        if (d.x > 0.5 * width)
+          d.x -= width;
+        else if (d.x < -0.5 * width)
+          d.x += width;
         if (norm2(d) < (r + q.r) * (r + q.r)) {
           placed = false;
           break;

@@ -305,6 +305,12 @@ TEST_F(RunFileInput, ParametersAreCheckedBeforeUse) {
   set_parameter("steady_from_s", -1.0);
   EXPECT_EQ(read_error().field(), path_ + ":/parameters@steady_from_s");
   write_run();
+  // A short window of a case (`sift simulate --end-time` before its steady_from_s) is a valid run: it
+  // reads, and is analysed with a steady window given on the command line.
+  set_parameter("steady_from_s", 5.0);  // end_time_s = 2.0
+  EXPECT_NO_THROW(read_run(path_));
+  EXPECT_EQ(read_run(path_, 0.0).config.run.steady_from_s, 0.0);
+  write_run();
   // 2^32 was cast to int (0 segments): now refused before the cast.
   set_parameter<std::int64_t>("segments", std::int64_t{1} << 32);
   const InputError e = read_error();
