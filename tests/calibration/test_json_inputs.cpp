@@ -136,16 +136,7 @@ TEST(FitJsonInput, ACovarianceMustBeOne) {
 
 namespace {
 
-const std::string kProbeCase = R"([deck]
-aperture_x_mm = 3.5
-aperture_y_mm = 3.5
-bar_x_mm = 3.0
-bar_y_mm = 3.0
-length_mm = 600
-width_mm = 65
-thickness_mm = 1.0
-incline_deg = 15
-)" + sift::test::kReferencePhysicsToml +
+const std::string kProbeCase = sift::test::kBaseDeckToml + sift::test::kReferencePhysicsToml +
                                R"([feed]
 rate_kg_s = 0.1
 diameters_mm = [1.5, 2.0, 3.0]

@@ -39,20 +39,7 @@ InputError error_of(const std::function<void()>& f) {
   return {"", "", ""};
 }
 
-const std::string kDeck = R"([deck]
-aperture_x_mm = 3.5
-aperture_y_mm = 3.5
-bar_x_mm = 3.0
-bar_y_mm = 3.0
-length_mm = 600
-width_mm = 65
-thickness_mm = 1.0
-incline_deg = 15
-[vibration]
-amplitude_mm = 1.0
-frequency_hz = 20
-angle_deg = 90
-)";
+const std::string kDeck = sift::test::kBaseDeckToml + sift::test::kReferenceVibrationToml;
 
 std::string material(const std::string& density) {
   return "[material]\ndensity_kg_m3 = " + density +
