@@ -140,6 +140,10 @@ struct Evaluation {
   std::vector<CandidateRank> ranks;
   double widest_pp = 0;
   std::size_t widest = 0;  // the candidate it is at
+  // The same over the candidates without data: what the target is judged on (a design the DEM has
+  // answered is known from its run, and the same run is never repeated).
+  double open_widest_pp = -1;
+  std::optional<std::size_t> open_widest;
 };
 
 Evaluation evaluate(const core::ExploreSpace& s, const process_models::ModelEntry& model,
@@ -188,6 +192,10 @@ Evaluation evaluate(const core::ExploreSpace& s, const process_models::ModelEntr
     if (r.width_pp > ev.widest_pp) {
       ev.widest_pp = r.width_pp;
       ev.widest = k;
+    }
+    if (!r.simulated && r.width_pp > ev.open_widest_pp) {
+      ev.open_widest_pp = r.width_pp;
+      ev.open_widest = k;
     }
     ev.ranks.push_back(r);
   }
@@ -536,14 +544,18 @@ void run_explore(const ExploreOptions& o) {
                   {"fit", fit_json(ev, data.size())},
                   {"candidates", ranks_json(s, ev)},
                   {"widest_interval_pp", number(ev.widest_pp)},
-                  {"widest_candidate", s.candidates[ev.widest].name}};
+                  {"widest_candidate", s.candidates[ev.widest].name},
+                  {"widest_without_data_pp", ev.open_widest ? number(ev.open_widest_pp) : json(nullptr)},
+                  {"widest_without_data_candidate",
+                   ev.open_widest ? json(s.candidates[*ev.open_widest].name) : json(nullptr)}};
     if (!ev.fit) round["fit_error"] = ev.fit_error;
     std::string stop, reason;
     const auto pick = choose(ev);
-    if (std::isfinite(ev.widest_pp) && ev.widest_pp < s.target_width_pp) {
+    if (ev.open_widest && std::isfinite(ev.open_widest_pp) && ev.open_widest_pp < s.target_width_pp) {
       stop = "target";
-      reason = "target reached: the widest 95 % interval is " + fmt(ev.widest_pp, "%.3g") + " pp (at " +
-               s.candidates[ev.widest].name + "), below " + fmt(s.target_width_pp) + " pp";
+      reason = "target reached: the widest 95 % interval among the candidates without data is " +
+               fmt(ev.open_widest_pp, "%.3g") + " pp (at " + s.candidates[*ev.open_widest].name + "), below " +
+               fmt(s.target_width_pp) + " pp";
     } else if (runs_done >= s.budget_runs) {
       stop = "budget";
       reason = "budget spent: " + std::to_string(runs_done) + " of " + std::to_string(s.budget_runs) +

@@ -106,6 +106,11 @@ TEST_F(Explore, RunsTheWidestCandidateEachRoundAndResumes) {
     }
     EXPECT_DOUBLE_EQ(round["widest_interval_pp"].get<double>(), widest);
     EXPECT_GT(widest, 0.0);
+    // The target is judged on the candidates without data only.
+    if (widest_free >= 0)
+      EXPECT_DOUBLE_EQ(round["widest_without_data_pp"].get<double>(), widest_free);
+    else
+      EXPECT_TRUE(round["widest_without_data_pp"].is_null());
     if (r == 2) break;
     // The run is a candidate without data whose interval is the widest (ties: below).
     const auto& c = round["chosen"];
@@ -253,6 +258,27 @@ open_area = "case"
   EXPECT_EQ(doc["rounds"][0]["stop"], "budget");
   EXPECT_EQ(doc["runs"], 0);
   EXPECT_FALSE(fs::exists(dir_ / "g/runs/r01-c1.h5"));
+  {
+    // A target just above the widest interval among the candidates without data is met, whatever the
+    // intervals of the designs with data (a design the DEM has answered is known from its run).
+    const double open = doc["rounds"][0]["widest_without_data_pp"].get<double>();
+    std::ofstream(dir_ / "grid2.toml") << std::string(R"([explore]
+model = "exponent-constant"
+case = "tiny.toml"
+data = ["*.csv"]
+budget_runs = 0
+target_width_pp = )") + std::to_string(open * 1.001 + 1e-9) + R"(
+feed_rate = "per-width"
+[candidates]
+aperture_x_mm = [3.5, 7]
+aperture_y_mm = [3.5, 10.5]
+points = 3
+open_area = "case"
+)";
+    ASSERT_EQ(sift("explore grid2.toml -o g2 --json"), 0) << text("err.txt");
+    const auto met = json("out.txt");
+    EXPECT_EQ(met["rounds"][0]["stop"], "target") << met["rounds"][0].dump(1);
+  }
   const auto& cands = doc["rounds"][0]["candidates"];
   ASSERT_EQ(cands.size(), 9u);
   const double oa = 3.5 * 3.5 / (6.5 * 6.5);
