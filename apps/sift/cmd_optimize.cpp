@@ -25,6 +25,7 @@
 #include "json_out.hpp"
 #include "sift/calibration/optimize.hpp"
 #include "sift/core/attempt_stats.hpp"
+#include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/goal.hpp"
 #include "sift/core/run_file.hpp"
@@ -114,8 +115,9 @@ std::string tail(const std::string& path, std::size_t chars) {
 
 /// Runs `sift simulate CASE -o RUN --quiet` as a child process (output to LOG) and waits for it.
 void simulate(const std::string& case_path, const std::string& h5, const std::string& log,
-              std::optional<double> end_time, std::optional<int> threads) {
+              std::optional<double> end_time, std::optional<int> threads, bool resume) {
   std::vector<std::string> args{"simulate", case_path, "-o", h5, "--quiet"};
+  if (resume) args.push_back("--resume");
   if (end_time) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.17g", *end_time);
@@ -157,8 +159,20 @@ Verify verify(const core::Goal& g, const calibration::OptimizeResult& r, const s
   const fs::path p(design_path);
   v.run_file = (p.parent_path() / (p.stem().string() + ".h5")).string();
   v.log = (p.parent_path() / (p.stem().string() + ".verify.log")).string();
-  fs::remove(v.run_file);
-  simulate(design_path, v.run_file, v.log, o.verify_end_time, o.threads);
+  // A run of this very design (the same case text: a rerun of the same goal writes the same design)
+  // left by a killed --verify resumes from its last checkpoint; a run of another design is replaced.
+  bool resume = false;
+  if (fs::exists(v.run_file)) {
+    try {
+      const auto w = core::RunFileWriter::resume(v.run_file);
+      resume = core::parse_case(w->case_toml(), v.run_file).source_text ==
+               core::load_case(design_path).source_text;
+    } catch (const std::exception&) {  // unreadable (cut before its first checkpoint): made again
+    }
+    if (!resume) fs::remove(v.run_file);
+  }
+  if (resume) std::fprintf(stderr, "sift optimize --verify: resuming %s\n", v.run_file.c_str());
+  simulate(design_path, v.run_file, v.log, o.verify_end_time, o.threads, resume);
   const core::RunData run = core::read_run(v.run_file);
   v.end_time_s = run.end_time_s;
   v.steady_from_s = run.config.run.steady_from_s;

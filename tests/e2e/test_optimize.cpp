@@ -180,9 +180,20 @@ TEST_F(OptimizeCli, BadGoalFilesExitWithStatus2NamingTheField) {
 }
 
 TEST_F(OptimizeCli, VerifyRunsTheDemOfTheDesign) {
+  // A shorter run of the same design first (as a killed --verify leaves one): the next --verify resumes
+  // it from its last checkpoint and ends as a run made in one go.
+  ASSERT_EQ(sift("optimize goal.toml -o design.toml --verify --verify-end-time 0.15 --threads 1"), 0)
+      << text("err.txt");
   ASSERT_EQ(sift("optimize goal.toml -o design.toml --json --verify --verify-end-time 0.2 --threads 1"), 0)
       << text("err.txt");
+  EXPECT_NE(text("err.txt").find("resuming"), std::string::npos) << text("err.txt");
+  const auto resumed = json("out.txt");
+  fs::remove(dir_ / "design.h5");
+  ASSERT_EQ(sift("optimize goal.toml -o design.toml --json --verify --verify-end-time 0.2 --threads 1"), 0)
+      << text("err.txt");
+  EXPECT_EQ(text("err.txt").find("resuming"), std::string::npos) << text("err.txt");
   const auto j = json("out.txt");
+  EXPECT_EQ(resumed["verify"]["classes"], j["verify"]["classes"]);
   ASSERT_TRUE(j["verify"].is_object());
   const auto& v = j["verify"];
   EXPECT_TRUE(fs::exists(dir_ / "design.h5"));
