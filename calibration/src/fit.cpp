@@ -22,6 +22,18 @@ double binomial_sigma(double mu, double n, double dispersion = 1.0) {
   return std::sqrt(std::max(1.0, dispersion) * p * (1.0 - p) / n);
 }
 
+/// The same at a model's proportion, for the weights of the reweighted fits. A model proportion inside
+/// (0, 1) is an expectation, not a count to be shrunk: its variance is mu (1 - mu) / n. Shrunk as above, a
+/// near-certain class (mu = 0.9999 of 2,000) got 1.9 times its standard deviation, which pulled the
+/// residual variance below one and the parameter and prediction intervals below their nominal coverage
+/// (tests/calibration/test_bands.cpp: 200 synthetic sets, class bands 90 % against 92 % now, nominal
+/// 95 %). The floor of a tenth of a count keeps a finite weight where the model gives exactly 0 or 1.
+double model_binomial_sigma(double mu, double n, double dispersion) {
+  const double e = 0.1 / (n + 1.0);
+  const double var = std::max(mu * (1.0 - mu), e * (1.0 - e));
+  return std::sqrt(std::max(1.0, dispersion) * var / n);
+}
+
 enum class Kind { kOverall, kSegment, kAttempt, kProbe };
 
 struct Observation {
@@ -129,7 +141,7 @@ struct Problem {
     std::vector<double> v;
     model_values(theta, v);
     for (std::size_t i = 0; i < obs.size(); ++i)
-      obs[i].sigma = binomial_sigma(std::clamp(v[i], 0.0, 1.0), obs[i].trials, obs[i].dispersion);
+      obs[i].sigma = model_binomial_sigma(std::clamp(v[i], 0.0, 1.0), obs[i].trials, obs[i].dispersion);
   }
 };
 

@@ -26,15 +26,17 @@ struct Tally {
   int d50_covered = 0, d50_total = 0;
 };
 
-/// 40 seeds of the shape series with `fed` particles per class; design `probe` predicted from fits to
-/// all designs except `held_out` (-1: all designs fitted).
+/// 100 seeds of the shape series with 2,000 particles per class; design `probe` predicted from fits to
+/// all designs except `held_out` (-1: all designs fitted). 100 rather than fewer: the class bands of one
+/// seed miss together, so coverage is known to about +-3 % from 100 seeds (40 gave 86 % for the lane
+/// model's held-out design, where 200 give 92 %).
 Tally coverage(const std::string& name, const std::vector<double>& truth, int probe, int held_out) {
   const auto model = pm::find_model(name);
   const auto designs = sift::testing::shape_series();
   cal::FitOptions o;
   o.leave_one_out = false;
   Tally t;
-  for (int seed = 1; seed <= 40; ++seed) {
+  for (int seed = 1; seed <= 100; ++seed) {
     auto data = sift::testing::synthesize(model, truth, designs, 2000, 1, 100 + seed);
     if (held_out >= 0) data.erase(data.begin() + held_out);
     const auto fit = cal::fit_model(model, data, o);
@@ -64,16 +66,16 @@ Tally coverage(const std::string& name, const std::vector<double>& truth, int pr
   return t;
 }
 
-// Thresholds: class bands of one seed are correlated (they share the fitted parameters), so the 40 x ~6
+// Thresholds: class bands of one seed are correlated (they share the fitted parameters), so the 100 x ~6
 // checks are worth fewer independent ones; >= 88 % against a nominal 95 % leaves room for that and for
 // the first-order approximation, while bands half as wide as they should be (~68 %) fail.
 TEST(PredictionBands, CoverTheTruthForAFittedDesign) {
   const auto t = coverage("shape-constant", {1.4, 0.6, 140.0}, 3, -1);
   std::printf("fitted design: %d/%d class bands, %d/%d d50 bands cover the truth\n", t.covered, t.total,
               t.d50_covered, t.d50_total);
-  ASSERT_GT(t.total, 100);
+  ASSERT_GT(t.total, 300);
   EXPECT_GE(t.covered, t.total * 88 / 100);
-  // d50 is one number per seed (40 checks): >= 80 % fails a correct band with chance < 1 %.
+  // d50 is one number per seed (100 checks): >= 80 % fails a correct band with chance < 1e-4.
   EXPECT_GE(t.d50_covered, t.d50_total * 80 / 100);
 }
 
@@ -81,7 +83,29 @@ TEST(PredictionBands, CoverTheTruthForAHeldOutDesign) {
   const auto t = coverage("shape-constant", {1.4, 0.6, 140.0}, 4, 4);
   std::printf("held-out design: %d/%d class bands, %d/%d d50 bands cover the truth\n", t.covered, t.total,
               t.d50_covered, t.d50_total);
-  ASSERT_GT(t.total, 100);
+  ASSERT_GT(t.total, 300);
+  EXPECT_GE(t.covered, t.total * 88 / 100);
+}
+
+// The lane model (the aperture-shape study's best by leave-one-design-out, docs/models.md) at the
+// parameters fitted to the study: its bands carry a fourth parameter, the lateral diffusivity, through a
+// closed form that is not linear in it, so they are checked on their own. Same thresholds as above.
+const std::vector<double> kLanesTruth = {0.52, 0.052, 16.4, 1.5e-4};
+
+TEST(PredictionBands, LaneModelCoversTheTruthForAFittedDesign) {
+  const auto t = coverage("shape-lanes", kLanesTruth, 3, -1);
+  std::printf("shape-lanes, fitted design: %d/%d class bands, %d/%d d50 bands cover the truth\n", t.covered,
+              t.total, t.d50_covered, t.d50_total);
+  ASSERT_GT(t.total, 300);
+  EXPECT_GE(t.covered, t.total * 88 / 100);
+  EXPECT_GE(t.d50_covered, t.d50_total * 80 / 100);
+}
+
+TEST(PredictionBands, LaneModelCoversTheTruthForAHeldOutDesign) {
+  const auto t = coverage("shape-lanes", kLanesTruth, 4, 4);
+  std::printf("shape-lanes, held-out design: %d/%d class bands, %d/%d d50 bands cover the truth\n", t.covered,
+              t.total, t.d50_covered, t.d50_total);
+  ASSERT_GT(t.total, 300);
   EXPECT_GE(t.covered, t.total * 88 / 100);
 }
 
