@@ -30,6 +30,7 @@ struct DeckPass {
   Vec3 deck_velocity;  // m/s
   const ContactLaw& law;
   double dt;
+  double heaviest_inv_mass;  // 1 / the heaviest sphere's mass: what can load a sphere on the deck
 
   /// Returns the number of touching (sphere, feature) couples.
   std::int64_t run(DeckScratch& s, std::size_t lo, std::size_t hi) const;

@@ -96,6 +96,7 @@ void Engine::rebuild() {
     dead_count_ = 0;
     dirty_ = false;
     set_ranges();
+    set_heaviest();
     return;
   }
   const std::size_t n = particles_.size();
@@ -113,6 +114,7 @@ void Engine::rebuild() {
   list_.restore_pairs(carried_, new_of_old_);
 
   set_ranges();
+  set_heaviest();
   // Ghost slots per thread: the j outside the thread's range that its pairs reach.
   for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
   dirty_ = false;
@@ -146,9 +148,19 @@ void Engine::rebuild_decomposed(bool carry_list) {
   list_.build(particles_, config_.box, config_.skin, threads_, owned_);
   list_.restore_pairs_by_id(id_pairs_, particles_.id);
   set_ranges();
+  set_heaviest();
   for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
   dirty_ = false;
   pruned_valid_ = false;
+}
+
+// The heaviest sphere there is now (on every part of a decomposition, so that the blow-up limits do not
+// depend on the layout): what can load a sphere lying on the deck. A rebuild follows every add and load.
+void Engine::set_heaviest() {
+  double heaviest = 0;
+  for (double inv : particles_.inv_mass) heaviest = std::max(heaviest, inv > 0 ? 1.0 / inv : 0.0);
+  if (slabs_) heaviest = slabs_->transport().max(heaviest);
+  heaviest_inv_mass_ = heaviest > 0 ? 1.0 / heaviest : 0.0;
 }
 
 // The force pass costs a sphere more the more list entries it heads and deck features it touches: a
@@ -332,7 +344,7 @@ void Engine::compute_forces_with(const D& deck) {
   const OverlapWatch* deepest = nullptr;
   for (const ThreadScratch& s : scratch_)
     for (const OverlapWatch* w : {&s.pair.deepest, &s.deck.deepest})
-      if (w->fraction > 0 && (!deepest || w->fraction > deepest->fraction)) deepest = w;
+      if (w->excess > 0 && (!deepest || w->excess > deepest->excess)) deepest = w;
   if (deepest) throw_overlap(*deepest);
   if (prune) {
     drift_since_prune_ = 0;
@@ -347,13 +359,16 @@ template <class D>
 StepCounts Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck,
                               double prune_skin) {
   StepCounts counts;
+  for (OverlapWatch* w : {&s.pair.deepest, &s.deck.deepest}) w->declared_speed = config_.max_impact_speed;
+  s.pair.deepest.modulus = config_.pair_law.normal.effective_modulus;
+  s.deck.deepest.modulus = config_.deck_law.normal.effective_modulus;
   if (!config_.skip_pairs)
     counts.pair_contacts =
         PairPass{particles_, list_, config_.box, config_.pair_law, config_.time_step, owned_}.run(
             s.pair, lo, hi, prune_skin);
   const DeckPass<D> deck_pass{
       particles_,       dead_.data(),     deck, deck_displacement() + config_.deck_origin, deck_velocity(),
-      config_.deck_law, config_.time_step};
+      config_.deck_law, config_.time_step,      heaviest_inv_mass_};
   // Own spheres only: a ghost's deck contacts are its owner's.
   counts.deck_contacts = deck_pass.run(s.deck, std::min(lo, owned_), std::min(hi, owned_));
   return counts;
@@ -386,6 +401,8 @@ void Engine::throw_overlap(const OverlapWatch& w) const {
   BlowUpFacts f = facts_of(w.i);
   f.kind = BlowUpFacts::Kind::kOverlap;
   f.overlap = w.overlap;
+  f.limit = w.limit;
+  f.loading_mass = w.loading_mass;
   f.with_deck = w.deck;
   if (!w.deck) {
     f.id_j = particles_.id[w.j];

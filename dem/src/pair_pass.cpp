@@ -153,7 +153,9 @@ void PairPass::flush(PairScratch& s, int count, std::size_t lo, std::size_t hi) 
     hist[q.k[c]].xi = b.history(c);
     const ContactResult r = b.result(c);
     const double ri = radius[i], rj = radius[j];
-    s.deepest.check(b.overlap[c], std::min(ri, rj), i, j, false);
+    if (OverlapWatch::suspect(b.overlap[c], std::min(ri, rj)))  // almost never: the arguments only then
+      s.deepest.check(b.overlap[c], std::min(ri, rj), ri * rj / (ri + rj),
+                      std::min(particles.inv_mass[i], particles.inv_mass[j]), i, j, false);
     load[i] += r.load_on(+1.0, ri);
     const Load lj = r.load_on(-1.0, rj);
     if (j >= lo && j < hi) {

@@ -39,13 +39,18 @@ std::string blow_up_cause(const BlowUpFacts& f, const core::Case& c) {
            ") is not resolved by the step. Declare a higher run.max_impact_speed_m_s (the time "
            "step follows it) or set a shorter run.time_step_s.";
   const double rbar = f.with_deck ? f.radius_i : f.radius_i * f.radius_j / (f.radius_i + f.radius_j);
-  const double mbar = f.with_deck ? f.mass_i : f.mass_i * f.mass_j / (f.mass_i + f.mass_j);
+  // The slowest impact that can reach the overlap is that of the heaviest body that can load the contact
+  // (the mass its limit was set for: the heavier sphere of a pair, the heaviest of the bed on the deck).
+  const double mbar = f.loading_mass > 0 ? f.loading_mass
+                      : f.with_deck      ? f.mass_i
+                                         : f.mass_i * f.mass_j / (f.mass_i + f.mass_j);
   const double speed = core::hertz_impact_speed(modulus, rbar, mbar, f.overlap);
   const double contact = core::hertz_contact_time(modulus, rbar, mbar, speed);
   std::string out =
       "Likely cause: the time step against the impact speed: an overlap this deep takes an impact of "
       "at least " +
-      fmt_seconds(speed) + " m/s (undamped Hertz), whose contact time is at most " + fmt_seconds(contact) +
+      fmt_seconds(speed) + " m/s (undamped Hertz, by a body of " + fmt_seconds(1e3 * mbar) +
+      " g), whose contact time is at most " + fmt_seconds(contact) +
       " s; the case declares " + declared_text + ".";
   if (speed > declared)
     out += " Declare run.max_impact_speed_m_s of at least " + fmt_seconds(speed) +
@@ -67,6 +72,7 @@ EngineConfig engine_config(const core::Case& c, int threads) {
   e.box = {c.design.width, 0.0};
   e.motion = {c.design.amplitude, c.design.frequency_hz, c.design.vibration_angle_rad};
   e.threads = threads;
+  e.max_impact_speed = c.run.max_impact_speed_m_s;
   return e;
 }
 

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "sift/core/contact_time.hpp"
+#include "sift/dem/blow_up.hpp"
 #include "sift/dem/engine.hpp"
 
 namespace {
@@ -95,6 +96,55 @@ TEST(BlowUp, DeckImpactNamesTheDeck) {
     EXPECT_EQ(b.facts().id_i, 3u);
     EXPECT_NE(std::string(b.what()).find("the deck"), std::string::npos) << b.what();
   }
+}
+
+// A 5 mm sphere landing at 0.9 m/s on a 1 mm sphere that lies on the deck: the fine sphere is squeezed
+// between the deck and a body 125 times its mass, about a third of its radius deep with these constants
+// (15 % at 0.3 m/s), a resolved impact inside what a case declaring 1 m/s allows. The run of the
+// aperture-shape space's 7 x 7 mm design stopped on this at 30.1 % under the old fixed 30 % limit.
+double squeeze_a_fine_sphere(Engine& e, double speed) {
+  const double rho = glass_like().density_kg_m3, small = 0.5e-3, big = 2.5e-3;
+  e.add({{0, 0, small}, {}, {}, small, rho, 1, 0});
+  e.add({{0, 0, 2 * small + big + 1e-5}, {0, 0, -speed}, {}, big, rho, 2, 0});
+  double deepest = 0;
+  for (int k = 0; k < 4000; ++k) {
+    e.step();
+    const auto& p = e.particles();
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+      const double d = std::abs(p.x[1].z - p.x[0].z);
+      deepest = std::max(deepest, small + big - d);
+    }
+  }
+  return deepest / small;
+}
+
+TEST(BlowUp, AHeavySphereSqueezingAFineOneOnTheDeckIsNoBlowUpWhenDeclared) {
+  const double speed = 0.9;
+  {
+    Engine e = engine(2e-7, FlatDeck{});  // the fixed limit (no declared impact speed) stops it
+    EXPECT_THROW(squeeze_a_fine_sphere(e, speed), BlowUp);
+  }
+  const Material m = glass_like();
+  EngineConfig c;
+  c.pair_law = ContactLaw::between(m, m.surface);
+  c.deck_law = c.pair_law;
+  c.time_step = 2e-7;
+  c.skin = 0.5e-3;
+  c.max_impact_speed = 1.0;
+  Engine e(c, FlatDeck{});
+  double fraction = 0;
+  EXPECT_NO_THROW(fraction = squeeze_a_fine_sphere(e, speed));
+  EXPECT_GT(fraction, kBlowUpOverlapFraction);  // deeper than the fixed limit, and resolved
+  EXPECT_LT(fraction, kBlowUpOverlapCeiling);
+  // The limit it met: 1.5 x the peak of a 1 m/s impact of the 5 mm sphere on the fine one, capped.
+  const double limit = blow_up_overlap_limit(m.effective_modulus(), 0.5e-3 * 2.5e-3 / 3e-3,
+                                             m.sphere_mass(5e-3), 1.0, 0.5e-3);
+  EXPECT_GT(limit, 0.5 * 0.5e-3);
+  EXPECT_LE(limit, kBlowUpOverlapCeiling * 0.5e-3);
+  // The same impact at twice the contact time's worth of step is still caught.
+  c.time_step = 2e-4;
+  Engine coarse(c, FlatDeck{});
+  EXPECT_THROW(squeeze_a_fine_sphere(coarse, 3.0), BlowUp);
 }
 
 TEST(BlowUp, NonFiniteVelocityStopsBeforeTheNextRebuild) {

@@ -46,6 +46,10 @@ struct EngineConfig {
   // zero anyway): each sphere then moves exactly as it would alone, and a step costs O(live spheres)
   // however many share the engine or where they are. Off by default (the full simulation).
   bool skip_pairs = false;
+  // The fastest impact the case declares (m/s): contacts may overlap as deep as such an impact of their
+  // heaviest loading body can push them before the run is stopped (blow_up.hpp); 0: a fixed 30 % of the
+  // smaller radius.
+  double max_impact_speed = 0;
 };
 
 struct StepCounts {
@@ -170,6 +174,7 @@ class Engine {
   }
   std::size_t even_begin(int t) const { return owned_ * t / threads_; }
   void rebuild_decomposed(bool carry_list = true);
+  void set_heaviest();
   void set_ranges();
 
   EngineConfig config_;
@@ -182,6 +187,7 @@ class Engine {
   bool dirty_ = true;             // structure changed: rebuild before the next force evaluation
   bool forces_valid_ = false;     // loads belong to the current positions
   bool pruned_valid_ = false;     // the threads' pruned lists belong to the current Verlet list
+  double heaviest_inv_mass_ = 0;  // 1 / the heaviest sphere's mass, as of the last rebuild (blow-up limits)
   double drift_since_prune_ = 0;  // m, bound on any sphere's displacement since they were made
   double inner_skin_ = 0;         // m, of the pruned lists
   double max_speed_ = 0;          // m/s, top speed in the last drift
