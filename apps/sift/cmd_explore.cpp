@@ -554,8 +554,8 @@ void run_explore(const ExploreOptions& o) {
     if (ev.open_widest && std::isfinite(ev.open_widest_pp) && ev.open_widest_pp < s.target_width_pp) {
       stop = "target";
       reason = "target reached: the widest 95 % interval among the candidates without data is " +
-               fmt(ev.open_widest_pp, "%.3g") + " pp (at " + s.candidates[*ev.open_widest].name + "), below " +
-               fmt(s.target_width_pp) + " pp";
+               fmt(ev.open_widest_pp, "%.3g") + " pp (at " + s.candidates[*ev.open_widest].name +
+               "), below " + fmt(s.target_width_pp) + " pp";
     } else if (runs_done >= s.budget_runs) {
       stop = "budget";
       reason = "budget spent: " + std::to_string(runs_done) + " of " + std::to_string(s.budget_runs) +

@@ -85,7 +85,7 @@ void run(SimulateOptions o) {
                  p.time_s, p.end_time_s, p.on_deck, static_cast<long long>(p.passed),
                  static_cast<long long>(p.oversize), static_cast<long long>(p.fed), eta);
   };
-  sim->run_to(c.run.end_time_s, *out, progress);
+  sim->run_to(c.run.end_time_s, out.get(), progress);
   out->finish();
   if (tty) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

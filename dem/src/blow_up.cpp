@@ -18,8 +18,8 @@ double blow_up_overlap_limit(double effective_modulus, double reduced_radius, do
                              double declared_speed, double smaller_radius) {
   double limit = kBlowUpOverlapFraction * smaller_radius;
   if (declared_speed > 0 && loading_mass > 0)
-    limit = std::max(limit,
-                     1.5 * core::hertz_peak_overlap(effective_modulus, reduced_radius, loading_mass, declared_speed));
+    limit = std::max(limit, 1.5 * core::hertz_peak_overlap(effective_modulus, reduced_radius, loading_mass,
+                                                           declared_speed));
   return std::min(limit, kBlowUpOverlapCeiling * smaller_radius);
 }
 

@@ -59,7 +59,8 @@ void DeckPass<D>::flush(DeckScratch& s) const {
     if (s.history[c]) s.history[c]->xi = b.history(c);
     const std::uint32_t i = s.sphere[c];
     const double ri = particles.radius[i];
-    if (OverlapWatch::suspect(b.overlap[c], ri)) s.deepest.check(b.overlap[c], ri, ri, heaviest_inv_mass, i, 0, true);
+    if (OverlapWatch::suspect(b.overlap[c], ri))
+      s.deepest.check(b.overlap[c], ri, ri, heaviest_inv_mass, i, 0, true);
     particles.load[i] += b.result(c).load_on(+1.0, ri);
   }
   b.size = 0;

@@ -154,6 +154,13 @@ void Engine::rebuild_decomposed(bool carry_list) {
   pruned_valid_ = false;
 }
 
+std::uint64_t Engine::work(std::size_t i) const {
+  constexpr std::uint64_t kSphere = 4, kDeckTouch = 8;  // relative to one list entry
+  const auto offsets = list_.offsets();
+  const bool listed = offsets.size() == particles_.size() + 1;
+  return kSphere + (listed ? offsets[i + 1] - offsets[i] : 0) + kDeckTouch * particles_.deck_touches[i];
+}
+
 // The heaviest sphere there is now (on every part of a decomposition, so that the blow-up limits do not
 // depend on the layout): what can load a sphere lying on the deck. A rebuild follows every add and load.
 void Engine::set_heaviest() {
@@ -171,13 +178,8 @@ void Engine::set_ranges() {
   const std::size_t n = particles_.size();
   ranges_.back() = n;
   if (threads_ == 1 || n == 0) return;
-  constexpr std::uint64_t kSphere = 4, kDeckTouch = 8;  // relative to one list entry
-  const auto offsets = list_.offsets();
-  const bool listed = offsets.size() == n + 1;
   std::uint64_t total = 0;
-  auto cost = [&](std::size_t i) {
-    return kSphere + (listed ? offsets[i + 1] - offsets[i] : 0) + kDeckTouch * particles_.deck_touches[i];
-  };
+  auto cost = [&](std::size_t i) { return work(i); };
   for (std::size_t i = 0; i < n; ++i) total += cost(i);
   std::uint64_t sum = 0;
   int t = 1;
@@ -366,9 +368,14 @@ StepCounts Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, 
     counts.pair_contacts =
         PairPass{particles_, list_, config_.box, config_.pair_law, config_.time_step, owned_}.run(
             s.pair, lo, hi, prune_skin);
-  const DeckPass<D> deck_pass{
-      particles_,       dead_.data(),     deck, deck_displacement() + config_.deck_origin, deck_velocity(),
-      config_.deck_law, config_.time_step,      heaviest_inv_mass_};
+  const DeckPass<D> deck_pass{particles_,
+                              dead_.data(),
+                              deck,
+                              deck_displacement() + config_.deck_origin,
+                              deck_velocity(),
+                              config_.deck_law,
+                              config_.time_step,
+                              heaviest_inv_mass_};
   // Own spheres only: a ghost's deck contacts are its owner's.
   counts.deck_contacts = deck_pass.run(s.deck, std::min(lo, owned_), std::min(hi, owned_));
   return counts;

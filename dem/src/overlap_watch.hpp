@@ -8,9 +8,9 @@
 namespace sift::dem {
 
 struct OverlapWatch {
-  double excess = 0;           // overlap / limit of the worst one seen (0: none beyond its limit)
+  double excess = 0;  // overlap / limit of the worst one seen (0: none beyond its limit)
   double overlap = 0, limit = 0, loading_mass = 0;  // m, m, kg
-  std::uint32_t i = 0, j = 0;  // slots; j unused for the deck
+  std::uint32_t i = 0, j = 0;                       // slots; j unused for the deck
   bool deck = false;
   // Set by the engine before a pass: what the limits are computed from.
   double modulus = 0;         // Pa, the law's effective modulus

@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <sstream>
 
 #include "sift/core/contact_time.hpp"
+#include "sift/core/errors.hpp"
 #include "sift/core/random.hpp"
 #include "sift/core/units.hpp"
 #include "sift/dem/state_io.hpp"
@@ -50,8 +52,8 @@ std::string blow_up_cause(const BlowUpFacts& f, const core::Case& c) {
       "Likely cause: the time step against the impact speed: an overlap this deep takes an impact of "
       "at least " +
       fmt_seconds(speed) + " m/s (undamped Hertz, by a body of " + fmt_seconds(1e3 * mbar) +
-      " g), whose contact time is at most " + fmt_seconds(contact) +
-      " s; the case declares " + declared_text + ".";
+      " g), whose contact time is at most " + fmt_seconds(contact) + " s; the case declares " +
+      declared_text + ".";
   if (speed > declared)
     out += " Declare run.max_impact_speed_m_s of at least " + fmt_seconds(speed) +
            " (the time step follows it), or find what throws spheres that fast (feed inlet speed and drop "
@@ -80,10 +82,42 @@ std::int64_t steps_for(double seconds, double dt) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(seconds / dt)));
 }
 
+// The slab edges follow the bed's work at this interval (s): the bed changes over tenths of a second.
+constexpr double kBalanceInterval = 0.05;
+constexpr double kBalanceBin = 1e-3;  // m, the resolution of the work profile along the deck
+
+template <class T>
+void put_all(StateWriter& w, const std::vector<T>& v) {
+  w.put_vector(v);
+}
+
+// Every part's vector, concatenated in part order (on part 0; empty on the others).
+template <class T>
+std::vector<T> concatenated(const std::vector<std::vector<std::byte>>& blobs) {
+  std::vector<T> all;
+  for (const auto& b : blobs) {
+    StateReader r(b);
+    const auto v = r.get_vector<T>();
+    all.insert(all.end(), v.begin(), v.end());
+  }
+  return all;
+}
+
 }  // namespace
 
-ScreenSimulation::ScreenSimulation(const core::Case& c, int threads, std::uint64_t seed)
+ScreenSimulation::~ScreenSimulation() = default;
+
+ScreenSimulation::ScreenSimulation(const core::Case& c, int threads, std::uint64_t seed, Transport* transport)
     : case_(c), engine_(engine_config(c, threads), PerforatedDeck(c.design)), deck_(c.design), rng_(seed) {
+  const double dmax = core::largest_diameter(c.feed);
+  halo_ = dmax + c.run.skin;  // 2 R_max + skin
+  // The feed zone with a sphere beyond it and the deck's travel: part 0 holds every sphere a new one
+  // could touch as its own or as a ghost.
+  feed_end_y_ = c.feed.zone_start + c.feed.zone_length + dmax + c.design.amplitude;
+  if (transport && transport->size() > 1) {
+    slabs_ = std::make_unique<SlabDecomposition>(*transport, even_bounds(transport->size()), 0.0);
+    engine_.set_decomposition(slabs_.get());
+  }
   const std::size_t n = c.feed.classes.size();
   double norm = 0;
   for (const auto& k : c.feed.classes) {
@@ -95,6 +129,131 @@ ScreenSimulation::ScreenSimulation(const core::Case& c, int threads, std::uint64
   fed_.assign(n, 0);
   under_.assign(n, 0);
   over_.assign(n, 0);
+}
+
+// Equal lengths of the deck, with the first edge past the feed zone and every slab between two edges at
+// least two halos wide (slab_decomposition.hpp). The end slabs reach beyond the deck.
+std::vector<double> ScreenSimulation::even_bounds(int n) const {
+  const double length = case_.design.length, gap = 2.0 * halo_ * (1.0 + 1e-9);
+  std::vector<double> b(static_cast<std::size_t>(n) + 1);
+  for (int r = 1; r < n; ++r) {
+    b[r] = std::max(length * r / n, r == 1 ? feed_end_y_ + halo_ : b[r - 1] + gap);
+  }
+  const int most = 2 + static_cast<int>(std::floor((length - feed_end_y_ - halo_) / gap));
+  if (n > 1 && b[n - 1] > length)
+    throw core::InputError(
+        "ranks", std::to_string(n),
+        "at most " + std::to_string(std::max(1, most)) + " for this deck: slab 0 holds the feed zone (to " +
+            fmt_seconds(1e3 * (feed_end_y_ + halo_)) + " mm) and every inner slab is at least two halos (" +
+            fmt_seconds(2e3 * halo_) + " mm) long on a " + fmt_seconds(1e3 * length) +
+            " mm deck; use fewer ranks");
+  b.front() = b[1] - 1.0;  // the end slabs reach to -inf and +inf: placeholders
+  b.back() = b[n - 1] + 1.0;
+  return b;
+}
+
+// A sphere that changed part at a rebuild takes its attempt state with it (collective, after every
+// rebuild of a decomposed engine: they happen on all parts together).
+void ScreenSimulation::hand_over_attempts() {
+  if (!slabs_ || engine_.neighbor_builds() == handed_builds_) return;
+  handed_builds_ = engine_.neighbor_builds();
+  std::vector<std::byte> in;
+  for (int dir = 0; dir < 2; ++dir) {  // upwards first, as the migration
+    const int to = slabs_->neighbor(dir == 0 ? +1 : -1), from = slabs_->neighbor(dir == 0 ? -1 : +1);
+    const auto& ids = slabs_->emigrants(dir == 0 ? 1 : 0);
+    StateWriter w;
+    w.put<std::uint64_t>(ids.size());
+    for (std::uint64_t id : ids) {
+      w.put(id);
+      w.put(tracker_.state_of(id));
+      tracker_.adopt(id, {});  // no stale copy here: flush_open and checkpoints read every state
+    }
+    slabs_->transport().exchange(to, w.bytes(), from, in);
+    if (from < 0) continue;
+    StateReader r(in);
+    const auto n = r.get<std::uint64_t>();
+    for (std::uint64_t k = 0; k < n; ++k) {
+      const auto id = r.get<std::uint64_t>();
+      tracker_.adopt(id, r.get<AttemptTracker::State>());
+    }
+  }
+}
+
+// Moves the slab edges towards equal shares of the force pass's work (Engine::work: list entries and
+// deck touches, a function of the state, so that a run stays deterministic for its layout; wall-clock
+// time would not be). Collective. Each edge goes half way to its target per call, stays strictly
+// between the edges on either side of it (a sphere then changes part to a neighbour at most), past the
+// feed zone for edge 1, and two halos from the next; a profile that cannot meet that keeps the edges.
+void ScreenSimulation::balance() {
+  if (!slabs_) return;
+  const int n = slabs_->parts();
+  const double length = case_.design.length + 0.1;  // the discharge end and beyond
+  const std::size_t bins = static_cast<std::size_t>(std::ceil(length / kBalanceBin)) + 1;
+  std::vector<double> work(bins, 0.0);
+  const auto& p = engine_.particles();
+  const double shift = engine_.deck_displacement().y;
+  for (std::size_t i = 0; i < engine_.owned_count(); ++i) {
+    if (!engine_.alive(i)) continue;
+    const double y = std::clamp(p.x[i].y - shift, 0.0, length);
+    work[static_cast<std::size_t>(y / kBalanceBin)] += static_cast<double>(engine_.work(i));
+  }
+  StateWriter w;
+  w.put_vector(work);
+  const auto blobs = slabs_->gather(w.bytes());
+  std::vector<double> b = slabs_->bounds();
+  if (root()) {
+    std::vector<double> total(bins, 0.0);
+    for (const auto& blob : blobs) {
+      StateReader r(blob);
+      const auto v = r.get_vector<double>();
+      for (std::size_t k = 0; k < bins && k < v.size(); ++k) total[k] += v[k];
+    }
+    double sum = 0;
+    for (double x : total) sum += x;
+    if (sum > 0) {
+      const std::vector<double> old = b;
+      const double gap = 2.0 * halo_ * (1.0 + 1e-9);
+      double acc = 0;
+      std::size_t k = 0;
+      for (int r = 1; r < n; ++r) {
+        while (k < bins && acc + total[k] < sum * r / n) acc += total[k++];
+        const double target = shift + (static_cast<double>(k) + 0.5) * kBalanceBin;
+        double e = old[r] + 0.5 * (target - old[r]);
+        const double lo = r == 1 ? feed_end_y_ + halo_ : std::max(old[r - 1] + halo_, b[r - 1] + gap);
+        const double hi = r == n - 1 ? std::numeric_limits<double>::infinity() : old[r + 1] - halo_;
+        e = std::clamp(e, lo, std::max(lo, hi));
+        b[r] = e;
+      }
+      bool ok = true;
+      for (int r = 1; r < n; ++r) {
+        if (r >= 2 && !(b[r] - b[r - 1] >= gap && b[r] > old[r - 1])) ok = false;
+        if (r <= n - 2 && !(b[r] < old[r + 1])) ok = false;
+      }
+      if (!ok) b = old;
+      b.front() = b[1] - 1.0;
+      b.back() = b[n - 1] + 1.0;
+    }
+  }
+  StateWriter bw;
+  bw.put_vector(b);
+  std::vector<std::byte> bytes = bw.bytes();
+  slabs_->broadcast(bytes);
+  StateReader r(bytes);
+  slabs_->set_bounds(r.get_vector<double>());
+}
+
+double ScreenSimulation::load_imbalance() {
+  if (!slabs_) return 1.0;
+  double mine = 0;
+  for (std::size_t i = 0; i < engine_.owned_count(); ++i)
+    if (engine_.alive(i)) mine += static_cast<double>(engine_.work(i));
+  const double most = slabs_->transport().max(mine);
+  const double total = static_cast<double>(slabs_->transport().sum(static_cast<std::int64_t>(mine)));
+  return total > 0 ? most * slabs_->parts() / total : 1.0;
+}
+
+std::int64_t ScreenSimulation::particle_steps() {
+  return slabs_ ? slabs_->transport().sum(particle_steps_) : particle_steps_;
 }
 
 void ScreenSimulation::feed_batch() {
@@ -212,14 +371,16 @@ void ScreenSimulation::record_outflow() {
         attempts = tracker_.left(id, attempts_buf_);
         ++over_[cls];
       }
-      outflow_buf_.push_back({t, id, cls, l.y, class_mass_[cls], fed_time_[id], attempts, l.kind});
+      // Only part 0 fed it: the other parts' outflow gets its feed time where the events are gathered.
+      const double fed_t = id < fed_time_.size() ? fed_time_[id] : std::numeric_limits<double>::quiet_NaN();
+      outflow_buf_.push_back({t, id, cls, l.y, class_mass_[cls], fed_t, attempts, l.kind});
       leaving_.push_back(l.slot);
     }
   }
   for (std::size_t i : leaving_) engine_.remove(i);
 }
 
-void ScreenSimulation::write_snapshot(core::RunFileWriter& out) {
+void ScreenSimulation::write_snapshot(core::RunFileWriter* out) {
   const auto& p = engine_.particles();
   std::vector<Vec3> x, v;
   std::vector<double> d;
@@ -233,49 +394,111 @@ void ScreenSimulation::write_snapshot(core::RunFileWriter& out) {
     cls.push_back(p.size_class[i]);
     id.push_back(p.id[i]);
   }
-  out.write_snapshot({engine_.step_count(), engine_.time(), x, v, d, cls, id});
+  if (slabs_) {  // every part's spheres, in part order
+    StateWriter w;
+    put_all(w, x);
+    put_all(w, v);
+    put_all(w, d);
+    put_all(w, cls);
+    put_all(w, id);
+    const auto blobs = slabs_->gather(w.bytes());
+    if (!root()) return;
+    x.clear(), v.clear(), d.clear(), cls.clear(), id.clear();
+    for (const auto& b : blobs) {
+      StateReader r(b);
+      auto append = [&r](auto& all) {
+        const auto part = r.get_vector<typename std::decay_t<decltype(all)>::value_type>();
+        all.insert(all.end(), part.begin(), part.end());
+      };
+      append(x);
+      append(v);
+      append(d);
+      append(cls);
+      append(id);
+    }
+  }
+  out->write_snapshot({engine_.step_count(), engine_.time(), x, v, d, cls, id});
 }
 
-void ScreenSimulation::flush_events(core::RunFileWriter& out) {
-  out.append(std::span<const core::FeedEvent>(feed_buf_));
-  out.append(std::span<const core::AttemptEvent>(attempts_buf_));
-  out.append(std::span<const core::OutflowEvent>(outflow_buf_));
+void ScreenSimulation::flush_events(core::RunFileWriter* out) {
+  if (slabs_) {
+    // Part 0 writes every part's events, ordered by time (a stable sort of the parts' lists in part
+    // order: the same file for the same layout), the feed times of other parts' outflow filled in.
+    StateWriter w;
+    put_all(w, attempts_buf_);
+    put_all(w, outflow_buf_);
+    const auto blobs = slabs_->gather(w.bytes());
+    attempts_buf_.clear();
+    outflow_buf_.clear();
+    if (!root()) return;
+    for (const auto& b : blobs) {
+      StateReader r(b);
+      const auto a = r.get_vector<core::AttemptEvent>();
+      const auto o = r.get_vector<core::OutflowEvent>();
+      attempts_buf_.insert(attempts_buf_.end(), a.begin(), a.end());
+      outflow_buf_.insert(outflow_buf_.end(), o.begin(), o.end());
+    }
+    for (auto& e : outflow_buf_)
+      if (e.particle < fed_time_.size()) e.fed_time_s = fed_time_[e.particle];
+    auto by_time = [](const auto& a, const auto& b) { return a.time_s < b.time_s; };
+    std::stable_sort(attempts_buf_.begin(), attempts_buf_.end(), by_time);
+    std::stable_sort(outflow_buf_.begin(), outflow_buf_.end(), by_time);
+  }
+  out->append(std::span<const core::FeedEvent>(feed_buf_));
+  out->append(std::span<const core::AttemptEvent>(attempts_buf_));
+  out->append(std::span<const core::OutflowEvent>(outflow_buf_));
   feed_buf_.clear();
   attempts_buf_.clear();
   outflow_buf_.clear();
 }
 
-std::vector<core::ClassSummary> ScreenSimulation::summary() const {
+std::vector<core::ClassSummary> ScreenSimulation::summary() {
   std::vector<core::ClassSummary> s(case_.feed.classes.size());
   const auto& p = engine_.particles();
-  std::vector<std::int64_t> on_deck(s.size(), 0);
+  std::vector<std::int64_t> on_deck(s.size(), 0), under = under_, over = over_;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (engine_.alive(i)) ++on_deck[p.size_class[i]];
+  if (slabs_) {  // part 0 fed every sphere; each part counts what left from its slab and what it holds
+    StateWriter w;
+    put_all(w, on_deck);
+    put_all(w, under);
+    put_all(w, over);
+    const auto blobs = slabs_->gather(w.bytes());
+    for (const auto& b : blobs) {
+      if (&b == &blobs.front()) continue;  // part 0's own counts are there already
+      StateReader r(b);
+      for (auto* total : {&on_deck, &under, &over}) {
+        const auto v = r.get_vector<std::int64_t>();
+        for (std::size_t k = 0; k < total->size() && k < v.size(); ++k) (*total)[k] += v[k];
+      }
+    }
+  }
   for (std::size_t k = 0; k < s.size(); ++k) {
     // Every sphere of a class has the same mass: count x mass keeps the balance exact.
     const double m = class_mass_[k];
     s[k] = {case_.feed.classes[k].diameter,
             fed_[k],
-            under_[k],
-            over_[k],
+            under[k],
+            over[k],
             on_deck[k],
             static_cast<double>(fed_[k]) * m,
-            static_cast<double>(under_[k]) * m,
-            static_cast<double>(over_[k]) * m,
+            static_cast<double>(under[k]) * m,
+            static_cast<double>(over[k]) * m,
             static_cast<double>(on_deck[k]) * m};
   }
   return s;
 }
 
-void ScreenSimulation::checkpoint(core::RunFileWriter& out) {
+void ScreenSimulation::checkpoint(core::RunFileWriter* out) {
   flush_events(out);
   const auto s = summary();
-  out.write_summary(s);
   const auto blob = save();
-  out.checkpoint(blob, engine_.step_count(), engine_.time());
+  if (!root()) return;
+  out->write_summary(s);
+  out->checkpoint(blob, engine_.step_count(), engine_.time());
 }
 
-void ScreenSimulation::run_to(double end_time, core::RunFileWriter& out,
+void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
                               const std::function<void(const Progress&)>& progress) {
   const double dt = case_.run.time_step_s;
   const std::int64_t end_step = static_cast<std::int64_t>(std::llround(end_time / dt));
@@ -283,21 +506,30 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter& out,
   const std::int64_t snap_every = steps_for(case_.run.snapshot_every_s, dt);
   const std::int64_t ckpt_every = steps_for(case_.run.checkpoint_every_s, dt);
   const std::int64_t report_every = steps_for(0.01, dt);
+  const std::int64_t balance_every = steps_for(kBalanceInterval, dt);
   auto report = [&] {
-    if (!progress) return;
     std::int64_t passed = 0, over = 0, fed = 0;
     for (std::size_t k = 0; k < fed_.size(); ++k) {
       passed += under_[k];
       over += over_[k];
       fed += fed_[k];
     }
-    progress({engine_.time(), end_time, engine_.live_count(), passed, over, fed});
+    std::int64_t on_deck = static_cast<std::int64_t>(engine_.live_count());
+    if (slabs_) {  // collective on every part, whoever prints
+      Transport& t = slabs_->transport();
+      passed = t.sum(passed);
+      over = t.sum(over);
+      on_deck = t.sum(on_deck);
+    }
+    if (progress && root())
+      progress({engine_.time(), end_time, static_cast<std::size_t>(on_deck), passed, over, fed});
   };
   while (engine_.step_count() < end_step) {
     const std::int64_t s = engine_.step_count();
     // The checkpoint comes first in a step, so that a run resumed from it repeats the rest of the step.
     if (s > 0 && s % ckpt_every == 0 && s != resumed_step_) checkpoint(out);
-    if (s % feed_every == 0) feed_batch();
+    if (slabs_ && s % balance_every == 0) balance();
+    if (s % feed_every == 0 && root()) feed_batch();
     if (s % snap_every == 0) write_snapshot(out);
     particle_steps_ += static_cast<std::int64_t>(engine_.live_count());
     try {
@@ -305,12 +537,14 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter& out,
     } catch (const BlowUp& e) {
       double checkpoint_s = -1;
       std::int64_t checkpoint_step = 0;
-      const bool has_checkpoint = !out.last_checkpoint(&checkpoint_step, &checkpoint_s).empty();
+      const bool has_checkpoint = out && !out->last_checkpoint(&checkpoint_step, &checkpoint_s).empty();
       throw core::RuntimeFailure(std::string(e.what()) + ". " + blow_up_cause(e.facts(), case_) +
                                  (has_checkpoint ? " The run file keeps its last checkpoint (t = " +
                                                        fmt_seconds(checkpoint_s) + " s)."
-                                                 : " No checkpoint was written before it."));
+                                  : out ? " No checkpoint was written before it."
+                                        : " The run file keeps its last checkpoint."));
     }
+    hand_over_attempts();
     record_outflow();
     if (engine_.step_count() % report_every == 0) report();
   }
@@ -318,49 +552,107 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter& out,
   write_snapshot(out);
   std::vector<core::AttemptEvent> open;
   tracker_.flush_open(open);
-  out.append(std::span<const core::AttemptEvent>(open));
+  if (slabs_) {
+    StateWriter w;
+    put_all(w, open);
+    const auto blobs = slabs_->gather(w.bytes());
+    open = concatenated<core::AttemptEvent>(blobs);
+  }
+  if (root()) out->append(std::span<const core::AttemptEvent>(open));
   report();
 }
 
 namespace {
-// Checkpoint layouts. 2: begins with this tag. 1 (untagged, sift before 2026-12-15): its counters carried
-// three clocks that nothing read, and the state ended with the feed positions, never read either; it is
-// still read, so that a run checkpointed by an older build resumes.
-constexpr std::array<char, 8> kStateTag = {'s', 'i', 'f', 't', 's', 't', '0', '2'};
+// Checkpoint layouts. 3: begins with this tag, then the slab edges of the layout that wrote it (none for
+// an undivided run). 2 (sift before 2026-12-17): the same without the edges. 1 (untagged, before
+// 2026-12-15): its counters carried three clocks that nothing read, and the state ended with the feed
+// positions, never read either. All are still read, so that a run checkpointed by an older build resumes.
+constexpr std::array<char, 8> kStateTag3 = {'s', 'i', 'f', 't', 's', 't', '0', '3'};
+constexpr std::array<char, 8> kStateTag2 = {'s', 'i', 'f', 't', 's', 't', '0', '2'};
 struct CountersLayout1 {
   double feed_debt_kg;
   double unused_clocks[3];
   std::uint64_t next_id;
 };
-bool tagged(std::span<const std::byte> state) {
-  return state.size() >= kStateTag.size() &&
-         std::memcmp(state.data(), kStateTag.data(), kStateTag.size()) == 0;
+int layout_of(std::span<const std::byte> state) {
+  auto is = [&](const std::array<char, 8>& tag) {
+    return state.size() >= tag.size() && std::memcmp(state.data(), tag.data(), tag.size()) == 0;
+  };
+  return is(kStateTag3) ? 3 : is(kStateTag2) ? 2 : 1;
 }
 }  // namespace
 
+// Layout-free: part 0 writes the whole screen as an undivided run would hold it (the engine's own save
+// gathers the spheres; the counts of what left are summed over the parts; each sphere's attempt state
+// comes from the part that owns it), and any layout reads it.
 std::vector<std::byte> ScreenSimulation::save() {
   StateWriter w;
-  w.put(kStateTag);
-  engine_.save(w);
+  w.put(kStateTag3);
+  w.put_vector(slab_bounds());
+  engine_.save(w);       // collective: a rebuild, which may move spheres between parts ...
+  hand_over_attempts();  // ... with their attempt states
+  std::vector<std::int64_t> under = under_, over = over_;
+  std::vector<AttemptTracker::State> states(tracker_.state().begin(), tracker_.state().end());
+  if (slabs_) {
+    std::vector<std::uint64_t> ids;
+    std::vector<AttemptTracker::State> own;
+    const auto& p = engine_.particles();
+    for (std::size_t i = 0; i < engine_.owned_count(); ++i) {
+      ids.push_back(p.id[i]);
+      own.push_back(tracker_.state_of(p.id[i]));
+    }
+    StateWriter mine;
+    put_all(mine, under_);
+    put_all(mine, over_);
+    put_all(mine, ids);
+    put_all(mine, own);
+    const auto blobs = slabs_->gather(mine.bytes());
+    if (!root()) return std::move(w.bytes());  // part 0's bytes are the state
+    states.resize(std::max<std::size_t>(states.size(), counters_.next_id));
+    for (std::size_t k = 1; k < blobs.size(); ++k) {
+      StateReader r(blobs[k]);
+      for (auto* total : {&under, &over}) {
+        const auto v = r.get_vector<std::int64_t>();
+        for (std::size_t c = 0; c < total->size() && c < v.size(); ++c) (*total)[c] += v[c];
+      }
+      const auto part_ids = r.get_vector<std::uint64_t>();
+      const auto part_states = r.get_vector<AttemptTracker::State>();
+      for (std::size_t q = 0; q < part_ids.size(); ++q) {
+        if (part_ids[q] >= states.size()) states.resize(part_ids[q] + 1);
+        states[part_ids[q]] = part_states[q];
+      }
+    }
+  }
   std::ostringstream rng;
   rng << rng_;
   w.put_string(rng.str());
   w.put(counters_);
   w.put_vector(fed_);
-  w.put_vector(under_);
-  w.put_vector(over_);
+  w.put_vector(under);
+  w.put_vector(over);
   w.put_vector(fed_time_);
-  w.put_vector(tracker_.state());
+  w.put_vector(states);
   return std::move(w.bytes());
 }
 
 void ScreenSimulation::load(std::span<const std::byte> state) {
-  const bool layout2 = tagged(state);
-  StateReader r(layout2 ? state.subspan(kStateTag.size()) : state);
+  std::vector<std::byte> bytes(state.begin(), state.end());
+  if (slabs_) slabs_->broadcast(bytes);  // part 0 read the run file
+  const int layout = layout_of(bytes);
+  StateReader r(layout >= 2 ? std::span<const std::byte>(bytes).subspan(kStateTag3.size())
+                            : std::span<const std::byte>(bytes));
+  if (layout == 3) {
+    // The writer's edges when it had as many parts (the run then continues bit for bit), else even ones.
+    const auto saved = r.get_vector<double>();
+    if (slabs_)
+      slabs_->set_bounds(saved.size() == static_cast<std::size_t>(slabs_->parts()) + 1
+                             ? saved
+                             : even_bounds(slabs_->parts()));
+  }
   engine_.load(r);
   std::istringstream rng(r.get_string());
   rng >> rng_;
-  if (layout2) {
+  if (layout >= 2) {
     counters_ = r.get<Counters>();
   } else {
     const auto old = r.get<CountersLayout1>();
@@ -370,9 +662,24 @@ void ScreenSimulation::load(std::span<const std::byte> state) {
   under_ = r.get_vector<std::int64_t>();
   over_ = r.get_vector<std::int64_t>();
   fed_time_ = r.get_vector<double>();
-  if (!layout2) r.get_vector<double>();  // layout 1's feed positions
-  tracker_.restore(r.get_vector<AttemptTracker::State>());
+  if (layout == 1) r.get_vector<double>();  // layout 1's feed positions
+  auto states = r.get_vector<AttemptTracker::State>();
   if (!r.done()) throw std::runtime_error("checkpoint: unexpected trailing data");
+  if (slabs_) {
+    // Part 0 feeds and keeps the totals of what left; a part tracks the attempts of its own spheres only.
+    if (!root()) {
+      std::fill(fed_.begin(), fed_.end(), 0);
+      std::fill(under_.begin(), under_.end(), 0);
+      std::fill(over_.begin(), over_.end(), 0);
+    }
+    std::vector<AttemptTracker::State> own(states.size());
+    const auto& p = engine_.particles();
+    for (std::size_t i = 0; i < engine_.owned_count(); ++i)
+      if (p.id[i] < states.size()) own[p.id[i]] = states[p.id[i]];
+    states.swap(own);
+    handed_builds_ = engine_.neighbor_builds();
+  }
+  tracker_.restore(states);
   resumed_step_ = engine_.step_count();
 }
 

@@ -30,6 +30,15 @@ std::string number(double v) {
 
 SlabDecomposition::SlabDecomposition(Transport& transport, std::vector<double> bounds, double period_y)
     : transport_(transport), bounds_(std::move(bounds)), period_y_(period_y) {
+  check_bounds();
+}
+
+void SlabDecomposition::set_bounds(std::vector<double> bounds) {
+  bounds_ = std::move(bounds);
+  check_bounds();
+}
+
+void SlabDecomposition::check_bounds() const {
   const int n = transport_.size();
   if (bounds_.size() != static_cast<std::size_t>(n) + 1)
     throw core::InputError("slab bounds", std::to_string(bounds_.size()) + " edges",
@@ -79,6 +88,7 @@ void SlabDecomposition::migrate(Particles& p, std::vector<IdPair>& pairs) {
   for (int side = 0; side < 2; ++side) {
     out[side].put(count[side]);
     std::sort(gone[side].begin(), gone[side].end());
+    emigrants_[side] = gone[side];
   }
   for (std::size_t i = 0; i < p.size(); ++i)
     if (leaves[i]) pack_sphere(out[owner_of(p.x[i].y) == lower ? 0 : 1], p, i);
@@ -162,6 +172,14 @@ std::vector<std::vector<std::byte>> SlabDecomposition::gather(const std::vector<
     all.push_back(in_);
   }
   return all;
+}
+
+void SlabDecomposition::broadcast(std::vector<std::byte>& bytes) {
+  if (rank() == 0) {
+    for (int r = 1; r < parts(); ++r) transport_.exchange(r, bytes, -1, in_);
+  } else {
+    transport_.exchange(-1, {}, 0, bytes);
+  }
 }
 
 double SlabDecomposition::refresh(Particles& p) {

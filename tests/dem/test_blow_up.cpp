@@ -137,8 +137,8 @@ TEST(BlowUp, AHeavySphereSqueezingAFineOneOnTheDeckIsNoBlowUpWhenDeclared) {
   EXPECT_GT(fraction, kBlowUpOverlapFraction);  // deeper than the fixed limit, and resolved
   EXPECT_LT(fraction, kBlowUpOverlapCeiling);
   // The limit it met: 1.5 x the peak of a 1 m/s impact of the 5 mm sphere on the fine one, capped.
-  const double limit = blow_up_overlap_limit(m.effective_modulus(), 0.5e-3 * 2.5e-3 / 3e-3,
-                                             m.sphere_mass(5e-3), 1.0, 0.5e-3);
+  const double limit =
+      blow_up_overlap_limit(m.effective_modulus(), 0.5e-3 * 2.5e-3 / 3e-3, m.sphere_mass(5e-3), 1.0, 0.5e-3);
   EXPECT_GT(limit, 0.5 * 0.5e-3);
   EXPECT_LE(limit, kBlowUpOverlapCeiling * 0.5e-3);
   // The same impact at twice the contact time's worth of step is still caught.

@@ -53,7 +53,7 @@ TEST(ScreenFeed, NoSphereIsReleasedInsideTheMovingBackWall) {
   sift::dem::ScreenSimulation sim(c, 1, 3);
   {
     sift::core::RunFileWriter out(path.string(), c, 3, c.run.time_step_s);
-    sim.run_to(c.run.end_time_s, out, {});
+    sim.run_to(c.run.end_time_s, &out, {});
   }
   std::filesystem::remove(path);
   // Six batches released at deck phases 0 .. 0.5 cycle. A sphere falls at most 10 mm + its release band

@@ -267,7 +267,8 @@ model = "exponent-constant"
 case = "tiny.toml"
 data = ["*.csv"]
 budget_runs = 0
-target_width_pp = )") + std::to_string(open * 1.001 + 1e-9) + R"(
+target_width_pp = )") + std::to_string(open * 1.001 + 1e-9) +
+                                              R"(
 feed_rate = "per-width"
 [candidates]
 aperture_x_mm = [3.5, 7]

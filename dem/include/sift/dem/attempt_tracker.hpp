@@ -69,6 +69,15 @@ class AttemptTracker {
   };
   std::span<const State> state() const { return state_; }
   void restore(std::span<const State> s);
+  /// One particle's state, and its adoption by another tracker: a sphere that moves to another part of a
+  /// decomposed screen takes its open attempt and its count with it.
+  State state_of(std::uint64_t id) const { return id < state_.size() ? state_[id] : State{}; }
+  void adopt(std::uint64_t id, const State& s) {
+    State& mine = at(id);
+    mine = s;
+    open_[id] = s.open;
+    hole_[id] = s.hole;
+  }
 
  private:
   State& at(std::uint64_t id) {

@@ -140,6 +140,10 @@ class Engine {
   /// rebuild by each sphere's contacts and list entries. Per-sphere work run on the engine's threads
   /// (a screen's bookkeeping) balances best on the same ranges.
   std::size_t slot_range_begin(int t) const { return range_begin(t); }
+  /// The force pass's work on slot i as of the last rebuild, in list entries (4 per sphere, 1 per list
+  /// entry it heads, 8 per deck feature it touches): what the thread ranges and a decomposed screen's
+  /// slab edges are balanced by.
+  std::uint64_t work(std::size_t i) const;
   std::size_t memory_bytes() const;
 
   /// The complete dynamic state (clock, particles with their loads and deck histories, pair histories),

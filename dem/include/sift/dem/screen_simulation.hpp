@@ -3,6 +3,12 @@
 // sieved by the perforated, inclined, vibrating deck, leaving as undersize (through an aperture) or
 // oversize (over the discharge end); every attempt recorded. Writes run.h5 with snapshots, events,
 // per-class summary and checkpoints, and resumes from the last checkpoint bit for bit.
+//
+// Over parts (MPI ranks; docs/parallel.md, "One screen over ranks"): the deck is cut into slabs along the
+// flow, one per part. Part 0 owns the feed zone: it draws the feed, numbers the spheres and writes the run
+// file; every part watches the attempts of its own spheres and records those that leave from its slab;
+// events, snapshots and the summary are gathered on part 0 in a fixed order, and a sphere's attempt state
+// moves with it. The slab edges follow the bed's work. Checkpoints are layout-free.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -15,6 +21,8 @@
 #include "sift/core/run_file.hpp"
 #include "sift/dem/attempt_tracker.hpp"
 #include "sift/dem/engine.hpp"
+#include "sift/dem/slab_decomposition.hpp"
+#include "sift/dem/transport.hpp"
 
 namespace sift::dem {
 
@@ -26,31 +34,51 @@ struct Progress {
 
 class ScreenSimulation {
  public:
-  ScreenSimulation(const core::Case& c, int threads, std::uint64_t seed);
+  /// `transport`: the parts of a decomposed run (null or one part: the whole deck here). Throws
+  /// core::InputError when the deck cannot hold that many slabs.
+  ScreenSimulation(const core::Case& c, int threads, std::uint64_t seed, Transport* transport = nullptr);
+  ~ScreenSimulation();
 
   /// Advances to `end_time`, writing events, snapshots and checkpoints to `out` as the case asks.
-  void run_to(double end_time, core::RunFileWriter& out,
+  /// Collective over the parts; `out` is part 0's (null on the others).
+  void run_to(double end_time, core::RunFileWriter* out,
               const std::function<void(const Progress&)>& progress);
 
-  /// Checkpoint state (engine + feed + tracker + counters) and its restore.
+  /// Checkpoint state (engine + feed + tracker + counters) and its restore. Collective over the parts:
+  /// save() gives the whole state on part 0 (its bytes on the others mean nothing) and load() takes the
+  /// bytes on part 0 (every part's argument is replaced by part 0's).
   std::vector<std::byte> save();
   void load(std::span<const std::byte> state);
 
   const Engine& engine() const { return engine_; }
   double time() const { return engine_.time(); }
-  std::vector<core::ClassSummary> summary() const;
-  /// Sum over the steps run by this object of the spheres in the system (its cost measure).
-  std::int64_t particle_steps() const { return particle_steps_; }
+  /// Per class, over all parts (collective): part 0's is the run's.
+  std::vector<core::ClassSummary> summary();
+  /// Sum over the steps run by this object of the spheres in the system (its cost measure), over all
+  /// parts (collective).
+  std::int64_t particle_steps();
+  /// Part 0 of one part, or of a decomposed run.
+  bool root() const { return !slabs_ || slabs_->rank() == 0; }
+  /// The slab edges along Y (m, engine frame): empty for an undivided run.
+  std::vector<double> slab_bounds() const { return slabs_ ? slabs_->bounds() : std::vector<double>{}; }
+  /// The force-pass work of this part's spheres over the mean of all parts (collective; 1 undivided).
+  double load_imbalance();
 
  private:
   void feed_batch();
   void record_outflow();
-  void write_snapshot(core::RunFileWriter& out);
-  void flush_events(core::RunFileWriter& out);
-  void checkpoint(core::RunFileWriter& out);
+  void hand_over_attempts();
+  void balance();
+  std::vector<double> even_bounds(int parts) const;
+  void write_snapshot(core::RunFileWriter* out);
+  void flush_events(core::RunFileWriter* out);
+  void checkpoint(core::RunFileWriter* out);
 
   core::Case case_;
+  std::unique_ptr<SlabDecomposition> slabs_;  // null: undivided
   Engine engine_;
+  std::size_t handed_builds_ = 0;     // the engine's neighbour builds whose migrations were handed over
+  double feed_end_y_ = 0, halo_ = 0;  // m: where the feed zone ends (with a sphere), the slab halo
   PerforatedDeck deck_;
   AttemptTracker tracker_;
   std::mt19937_64 rng_;

@@ -28,6 +28,12 @@ class SlabDecomposition {
   const std::vector<double>& bounds() const { return bounds_; }
   /// The part whose slab holds y.
   int owner_of(double y) const;
+  /// The neighbouring part on `side` (-1: lower, +1: upper), or -1 when there is none.
+  int neighbor(int side) const;
+  /// New slab edges (the same on every part), used from the next rebuild on; validated as in the
+  /// constructor. A sphere must still move to a neighbour at most: keep each new interior edge strictly
+  /// between the old edges on either side of it.
+  void set_bounds(std::vector<double> bounds);
 
   /// At a rebuild, collective. `p` holds this part's own spheres only (no ghosts, no dead slots) and
   /// `pairs` the touching pairs they have. Spheres outside this part's slab go to their owner with the
@@ -43,6 +49,12 @@ class SlabDecomposition {
 
   /// Collective: part 0 gets every part's bytes in rank order, the others an empty list.
   std::vector<std::vector<std::byte>> gather(const std::vector<std::byte>& mine);
+  /// Collective: every part gets part 0's `bytes` (the others' are replaced).
+  void broadcast(std::vector<std::byte>& bytes);
+  /// The ids of the own spheres the last migrate() sent to the lower (side 0) and upper (side 1)
+  /// neighbour, in increasing order: what travels with a sphere outside the engine (the screen's attempt
+  /// state) follows them.
+  const std::vector<std::uint64_t>& emigrants(int side) const { return emigrants_[side]; }
 
   std::size_t owned() const { return owned_; }
   std::size_t ghosts() const { return ghosts_; }
@@ -50,14 +62,15 @@ class SlabDecomposition {
   std::size_t refresh_bytes() const { return refresh_bytes_; }
 
  private:
-  int neighbor(int side) const;  // side -1: lower, +1: upper; -1 when there is none
+  void check_bounds() const;
   Transport& transport_;
   std::vector<double> bounds_;
   double period_y_;
   std::size_t owned_ = 0, ghosts_ = 0;
   std::vector<std::uint32_t> send_[2];  // own slots mirrored by the lower (0) and upper (1) neighbour
   std::size_t recv_count_[2] = {0, 0};  // ghosts received from the lower (0) and upper (1) neighbour
-  std::vector<std::byte> out_, in_;     // scratch
+  std::vector<std::uint64_t> emigrants_[2];
+  std::vector<std::byte> out_, in_;  // scratch
   std::size_t refresh_bytes_ = 0;
 };
 
