@@ -20,8 +20,19 @@ pid_t spawn_sift(const std::vector<std::string>& args, const std::string& log, b
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC),
                                    0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  // A child is a process of its own, not one more rank: under `mpirun` the launcher's variables (Open MPI's
+  // OMPI_*, PMIx's PMIX_*) would make a `sift simulate` child join the parent's MPI job (ranks.hpp).
+  std::vector<std::string> env_text;
+  for (char** e = environ; *e; ++e) {
+    const std::string v = *e;
+    if (v.rfind("OMPI_", 0) == 0 || v.rfind("PMIX_", 0) == 0 || v.rfind("PMI_", 0) == 0) continue;
+    env_text.push_back(v);
+  }
+  std::vector<char*> envp;
+  for (auto& v : env_text) envp.push_back(v.data());
+  envp.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw core::RuntimeFailure("cannot start sift " + (args.empty() ? std::string() : args[0]));
   return pid;

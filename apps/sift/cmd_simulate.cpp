@@ -4,13 +4,16 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
 #include <thread>
 
 #include "commands.hpp"
+#include "ranks.hpp"
 #include "sift/core/case.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
@@ -29,48 +32,44 @@ struct SimulateOptions {
   bool quiet = false;
 };
 
-void run(SimulateOptions o) {
-  if (o.threads < 0 || o.threads > 1024)
-    throw core::InputError("--threads", std::to_string(o.threads), "[1, 1024], or 0 for one per idle core");
-  if (o.threads == 0) o.threads = core::default_threads();
-  core::Case c = core::load_case(o.case_path);
-  if (o.end_time) {
-    if (!(*o.end_time > 0 && *o.end_time <= 1e6))
-      throw core::InputError("--end-time", std::to_string(*o.end_time), "(0, 1e6] s");
-    c.run.end_time_s = *o.end_time;
-  }
-  if (o.seed) c.run.seed = *o.seed;
-
-  // One writer per run file: a second `sift simulate` (or a study) resuming the same file while this one
-  // runs would interleave two histories in it. The lock goes with the process, so a kill releases it.
-  const std::string lock_path = o.output + ".lock";
-  const int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
-  if (lock_fd < 0) throw core::InputError("-o", o.output, "a path in a writable directory");
-  if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0)
-    throw core::InputError("-o", o.output, "a run file no other sift simulate is writing (it is locked)");
-
+void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport) {
+  const bool root = !transport || transport->rank() == 0;
+  const int ranks = transport ? transport->size() : 1;
+  // Part 0 alone writes the run file (one writer per file: a second `sift simulate` or a study resuming
+  // the same file while this one runs would interleave two histories in it; the lock goes with the
+  // process, so a kill releases it).
   std::unique_ptr<core::RunFileWriter> out;
-  std::unique_ptr<dem::ScreenSimulation> sim;
-  if (o.resume && access(o.output.c_str(), F_OK) == 0) {
-    out = core::RunFileWriter::resume(o.output);
-    // The run continues the case it was started with; a changed case file would silently mix two runs.
-    const core::Case saved = core::parse_case(out->case_toml(), o.output + ":/parameters/case_toml");
-    if (saved.source_text != c.source_text)
-      throw core::InputError("--resume", o.case_path, "the case the run file was started with (it differs)");
-    std::int64_t step = 0;
-    double t = 0;
-    const auto state = out->last_checkpoint(&step, &t);
-    sim = std::make_unique<dem::ScreenSimulation>(c, o.threads, c.run.seed);
-    if (!state.empty()) sim->load(state);
-    std::fprintf(stderr, "sift simulate: resuming %s at t = %.4f s\n", o.output.c_str(), t);
-  } else {
-    out = std::make_unique<core::RunFileWriter>(o.output, c, c.run.seed, c.run.time_step_s);
-    sim = std::make_unique<dem::ScreenSimulation>(c, o.threads, c.run.seed);
+  std::vector<std::byte> state;
+  bool resuming = false;
+  if (root) {
+    const std::string lock_path = o.output + ".lock";
+    const int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
+    if (lock_fd < 0) throw core::InputError("-o", o.output, "a path in a writable directory");
+    if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0)
+      throw core::InputError("-o", o.output, "a run file no other sift simulate is writing (it is locked)");
+    if (o.resume && access(o.output.c_str(), F_OK) == 0) {
+      out = core::RunFileWriter::resume(o.output);
+      // The run continues the case it was started with; a changed case file would silently mix two runs.
+      const core::Case saved = core::parse_case(out->case_toml(), o.output + ":/parameters/case_toml");
+      if (saved.source_text != c.source_text)
+        throw core::InputError("--resume", o.case_path,
+                               "the case the run file was started with (it differs)");
+      std::int64_t step = 0;
+      double t = 0;
+      state = out->last_checkpoint(&step, &t);
+      resuming = !state.empty();
+      std::fprintf(stderr, "sift simulate: resuming %s at t = %.4f s\n", o.output.c_str(), t);
+    } else {
+      out = std::make_unique<core::RunFileWriter>(o.output, c, c.run.seed, c.run.time_step_s);
+    }
   }
+  if (transport) resuming = transport->any(resuming);  // part 0's decision, on every part
+  dem::ScreenSimulation sim(c, o.threads, c.run.seed, transport);
+  if (resuming) sim.load(state);  // part 0's bytes reach the others inside
 
-  const bool tty = isatty(2) && !o.quiet;
+  const bool tty = root && isatty(2) && !o.quiet;
   const auto wall0 = std::chrono::steady_clock::now();
-  const double t0 = sim->time();
+  const double t0 = sim.time();
   auto last = wall0;
   auto progress = [&](const dem::Progress& p) {
     if (!tty) return;
@@ -85,14 +84,62 @@ void run(SimulateOptions o) {
                  p.time_s, p.end_time_s, p.on_deck, static_cast<long long>(p.passed),
                  static_cast<long long>(p.oversize), static_cast<long long>(p.fed), eta);
   };
-  sim->run_to(c.run.end_time_s, out.get(), progress);
-  out->finish();
+  sim.run_to(c.run.end_time_s, out.get(), progress);
+  if (out) out->finish();
   if (tty) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const auto steps = static_cast<double>(sim.particle_steps());
+  const double imbalance = sim.load_imbalance();
+  if (!root) return;
   std::fprintf(
       stderr,
       "sift simulate: %s written (%.3f s simulated in %.1f s wall, %d threads, %.3g particle-steps/s)\n",
-      o.output.c_str(), sim->time(), wall, o.threads, static_cast<double>(sim->particle_steps()) / wall);
+      o.output.c_str(), sim.time(), wall, o.threads * ranks, steps / wall);
+  if (ranks > 1) {
+    std::string edges;
+    const auto b = sim.slab_bounds();
+    for (std::size_t k = 1; k + 1 < b.size(); ++k)
+      edges += (k > 1 ? ", " : "") + std::to_string(std::lround(b[k] * 1e3));
+    std::fprintf(
+        stderr,
+        "sift simulate: %d ranks x %d threads; slab edges at %s mm; work of the busiest rank / mean %.3f\n",
+        ranks, o.threads, edges.c_str(), imbalance);
+  }
+}
+
+void run(SimulateOptions o) {
+  if (o.threads < 0 || o.threads > 1024)
+    throw core::InputError("--threads", std::to_string(o.threads), "[1, 1024], or 0 for one per idle core");
+  core::Case c = core::load_case(o.case_path);
+  if (o.end_time) {
+    if (!(*o.end_time > 0 && *o.end_time <= 1e6))
+      throw core::InputError("--end-time", std::to_string(*o.end_time), "(0, 1e6] s");
+    c.run.end_time_s = *o.end_time;
+  }
+  if (o.seed) c.run.seed = *o.seed;
+  if (!launched_by_mpi()) {
+    if (o.threads == 0) o.threads = core::default_threads();
+    simulate(o, c, nullptr);
+    return;
+  }
+  // One screen over the ranks of `mpirun` (docs/parallel.md): a failure on one rank ends them all, the
+  // run file keeping its last checkpoint.
+  const Ranks ranks = ranks_init();
+  if (o.threads == 0) o.threads = std::max(1, core::default_threads() / ranks.local_size);
+  const auto transport = ranks_transport();
+  int code = 0;
+  try {
+    simulate(o, c, transport.get());
+  } catch (const core::InputError& e) {
+    std::fprintf(stderr, "sift: error: %s\n", e.what());
+    code = 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sift: failure (rank %d of %d): %s\n", ranks.rank, ranks.size, e.what());
+    code = 1;
+  }
+  if (code != 0 && ranks.size > 1) ranks_abort(code);
+  ranks_finalize();
+  if (code != 0) std::exit(code);
 }
 
 }  // namespace

@@ -28,6 +28,24 @@ Ranks ranks_init() {
   return r;
 }
 
+bool launched_by_mpi() {
+#ifdef SIFT_WITH_MPI
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE"})
+    if (std::getenv(v)) return true;
+#endif
+  return false;
+}
+
+void ranks_abort(int code) {
+#ifdef SIFT_WITH_MPI
+  int initialized = 0, finalized = 0;
+  MPI_Initialized(&initialized);
+  MPI_Finalized(&finalized);
+  if (initialized && !finalized) MPI_Abort(MPI_COMM_WORLD, code);
+#endif
+  std::exit(code);
+}
+
 std::int64_t ranks_sum(std::int64_t value) {
 #ifdef SIFT_WITH_MPI
   int initialized = 0;

@@ -17,6 +17,11 @@ struct Ranks {
 
 /// Joins MPI when the build has it (MPI_Init), else the single rank.
 Ranks ranks_init();
+/// Whether a launcher (mpirun) started this process as one of several ranks: `sift simulate` joins MPI
+/// only then, so that a plain run never initialises it.
+bool launched_by_mpi();
+/// Ends every rank at once (MPI_Abort) after a failure on one: the others would wait for it forever.
+[[noreturn]] void ranks_abort(int code);
 /// Sum over ranks of `value` (every rank gets it); a barrier besides.
 std::int64_t ranks_sum(std::int64_t value);
 /// Leaves MPI (MPI_Finalize) when ranks_init() joined it.

@@ -31,4 +31,9 @@ if(SIFT_MPI)
   target_compile_definitions(test_bench_mpi PRIVATE SIFT_BINARY="$<TARGET_FILE:sift>"
                                                     SIFT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(test_bench_mpi sift)
+  # One screen over MPI ranks.
+  sift_add_test(test_simulate_mpi test_simulate_mpi.cpp LIBS nlohmann_json::nlohmann_json LABELS mpi)
+  target_compile_definitions(test_simulate_mpi PRIVATE SIFT_BINARY="$<TARGET_FILE:sift>"
+                                                       SIFT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_simulate_mpi sift)
 endif()
