@@ -79,23 +79,6 @@ void write_atomic(const std::string& path, const std::string& text) {
 
 // --- data ---
 
-/// One data file: a study summary (`summaries/NAME.json`, read back with run_from_json), or anything
-/// calibration::load_inputs reads (run file, measured CSV, passage probe JSON).
-std::vector<calibration::DesignData> load_data_file(const std::string& path) {
-  const auto ext = fs::path(path).extension().string();
-  if (ext == ".json" || ext == ".JSON") {
-    json j;
-    try {
-      j = json::parse(read_text(path));
-    } catch (const std::exception&) {
-      j = nullptr;  // load_inputs says what is wrong with it
-    }
-    if (j.is_object() && j.contains("case_toml") && j.contains("classes") && j.contains("run_summary"))
-      return {calibration::from_run(run_from_json(j, path), path)};
-  }
-  return calibration::load_inputs({path});
-}
-
 bool same_length(double a, double b) {
   return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "json_out.hpp"
 #include "sift/calibration/data_set.hpp"
 #include "sift/calibration/fit.hpp"
 #include "sift/calibration/fit_file.hpp"
@@ -98,7 +99,11 @@ void run_fit(const FitOptions& o) {
     throw core::InputError("--model", "(missing)", "a model name (see sift fit --list-models)");
   if (o.inputs.empty()) throw core::InputError("INPUT", "(none)", "one or more run files or CSV files");
   const auto model = process_models::find_model(o.model);
-  const auto data = calibration::load_inputs(o.inputs);
+  std::vector<calibration::DesignData> data;
+  for (const auto& path : o.inputs) {
+    auto part = load_data_file(path);
+    data.insert(data.end(), part.begin(), part.end());
+  }
   calibration::FitOptions fo;
   fo.terms.overall = !o.no_overall;
   fo.terms.along_deck = o.along_deck;
@@ -133,7 +138,9 @@ void add_fit_command(CLI::App& app) {
   auto o = std::make_shared<FitOptions>();
   auto* c =
       app.add_subcommand("fit", "Calibrate a process model to DEM runs (run.h5) or measured passings (CSV)");
-  c->add_option("inputs", o->inputs, "run files (RUN.h5) and/or CSV files of measured passings");
+  c->add_option("inputs", o->inputs,
+                "run files (RUN.h5), CSV files of measured passings, probe results (sift passage --json) and "
+                "study or exploration summaries (summaries/NAME.json)");
   c->add_option("--model", o->model, "model name (sift fit --list-models)");
   c->add_option("-o,--output", o->output, "fit file to write (default fit.json)");
   c->add_flag("--json", o->json, "print one JSON document");

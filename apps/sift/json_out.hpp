@@ -3,7 +3,10 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <span>
+#include <string>
+#include <vector>
 
+#include "sift/calibration/data_set.hpp"
 #include "sift/core/attempt_stats.hpp"
 #include "sift/core/hazard.hpp"
 #include "sift/core/run_file.hpp"
@@ -27,5 +30,9 @@ nlohmann::json run_json(const core::RunData& r);
 /// The run back from what run_json() wrote (with its case_toml and run_summary): what a study analyses
 /// once the run file itself is gone (run files stay on the machine that ran them; summaries are small).
 core::RunData run_from_json(const nlohmann::json& j, const std::string& origin);
+/// The data sets of one input file of `sift fit` and `sift explore`: a summary that `sift study` or
+/// `sift explore` wrote (`summaries/NAME.json`, what `sift attempts --json` prints), or anything
+/// calibration::load_inputs reads (run file, measured CSV, passage probe JSON).
+std::vector<calibration::DesignData> load_data_file(const std::string& path);
 
 }  // namespace sift::app

@@ -1,5 +1,8 @@
 // The JSON of a run's statistics (json_out.hpp).
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 
 #include "json_out.hpp"
 #include "sift/core/attempt_stats.hpp"
@@ -173,6 +176,24 @@ core::RunData run_from_json(const nlohmann::json& j, const std::string& origin) 
                            std::string("a summary written by sift study: ") + e.what());
   }
   return r;
+}
+
+std::vector<calibration::DesignData> load_data_file(const std::string& path) {
+  const auto ext = std::filesystem::path(path).extension().string();
+  if (ext == ".json" || ext == ".JSON") {
+    nlohmann::json j;
+    try {
+      std::ifstream in(path, std::ios::binary);
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      j = nlohmann::json::parse(ss.str());
+    } catch (const std::exception&) {
+      j = nullptr;  // load_inputs says what is wrong with it
+    }
+    if (j.is_object() && j.contains("case_toml") && j.contains("classes") && j.contains("run_summary"))
+      return {calibration::from_run(run_from_json(j, path), path)};
+  }
+  return calibration::load_inputs({path});
 }
 
 }  // namespace sift::app

@@ -94,6 +94,16 @@ TEST_F(Study, RunsAnalysesAndItsCsvReproducesTheFits) {
     // whole counts) stands between them.
     EXPECT_NEAR(b, a, 1e-6 * std::abs(a)) << it.key();
   }
+  // `sift fit` reads the study's summaries too (the fitted designs' first seeds): the same fit.
+  ASSERT_EQ(sift("fit out/summaries/tiny-seed7.json out/summaries/slot-seed7.json --model shape-constant "
+                 "-o refit2.json --json"),
+            0)
+      << text("err.txt");
+  const auto from_summaries = json("out.txt");
+  for (auto it = fit["parameters"].begin(); it != fit["parameters"].end(); ++it)
+    EXPECT_NEAR(from_summaries["parameters"][it.key()]["value"].get<double>(), it.value()["value"].get<double>(),
+                1e-6 * std::abs(it.value()["value"].get<double>()))
+        << it.key();
 }
 
 TEST_F(Study, KilledStudyResumesWithoutRedoingFinishedRuns) {
