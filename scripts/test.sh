@@ -32,7 +32,7 @@ stage_done "main build and tests"
 if [[ "${SIFT_WITH_MPI_TESTS:-1}" == "1" ]]; then
   mpi_build=${SIFT_MPI_BUILD_DIR:-build-mpi}
   cmake -S . -B "$mpi_build" -DCMAKE_BUILD_TYPE=Release -DSIFT_MPI=ON -DSIFT_BUILD_BENCH=OFF
-  cmake --build "$mpi_build" -j "$jobs" --target sift test_study_mpi test_bench_mpi
+  cmake --build "$mpi_build" -j "$jobs" --target sift test_study_mpi test_bench_mpi test_simulate_mpi
   (cd "$mpi_build" && ctest --output-on-failure -L mpi)
   stage_done "MPI build and tests"
 fi
