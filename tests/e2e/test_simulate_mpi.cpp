@@ -1,7 +1,7 @@
 // `mpirun -np N sift simulate`: one screen over N ranks (docs/parallel.md, "One screen over ranks") gives a
 // run file that `sift attempts` reads as any other: the mass balance exact, the passing per class within
 // the counting noise of the one-rank run, and a checkpoint written on 2 ranks resuming on 1 (no mpirun) and
-// on 3 (oversubscribed). A rank that fails ends the others (exit status of the failure, no hang).
+// on 3 (oversubscribed); one rank under mpirun is the plain run bit for bit. Too many ranks exit 2.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -113,6 +113,9 @@ TEST_F(SimulateMpi, TwoRanksRunTheScreenOfOneAndCheckpointsCrossLayouts) {
   ASSERT_EQ(run("", "simulate case.toml -o one.h5 --threads 1 --quiet"), 0) << text("err.txt");
   ASSERT_EQ(run(mpirun(2), "simulate case.toml -o two.h5 --threads 1 --quiet"), 0) << text("err.txt");
   EXPECT_NE(text("err.txt").find("2 ranks x 1 threads"), std::string::npos) << text("err.txt");
+  // One rank under mpirun is the plain run, bit for bit (the same tables, so the same statistics).
+  ASSERT_EQ(run(mpirun(1), "simulate case.toml -o np1.h5 --threads 1 --quiet"), 0) << text("err.txt");
+  EXPECT_EQ(attempts("np1.h5")["classes"], attempts("one.h5")["classes"]);
   const auto one = attempts("one.h5"), two = attempts("two.h5");
   EXPECT_EQ(one["mass_balance_error_kg"].get<double>(), 0.0);
   expect_same_process(one, two, "2 ranks");
@@ -132,7 +135,7 @@ TEST_F(SimulateMpi, TwoRanksRunTheScreenOfOneAndCheckpointsCrossLayouts) {
   expect_same_process(one, attempts("cut3.h5"), "2 ranks, then 3");
 }
 
-TEST_F(SimulateMpi, TooManyRanksAndAFailedRankEndTheRun) {
+TEST_F(SimulateMpi, TooManyRanksExitWithTwoNamingTheLimit) {
   // 40 slabs of at least two halos (2 (4 mm + 0.5 mm)) do not fit on 200 mm: exit 2 naming the ranks.
   EXPECT_EQ(run(mpirun(40), "simulate case.toml -o many.h5 --threads 1 --quiet"), 2) << text("err.txt");
   EXPECT_NE(text("err.txt").find("ranks"), std::string::npos) << text("err.txt");
