@@ -160,7 +160,9 @@ Verify verify(const core::Goal& g, const calibration::OptimizeResult& r, const s
   v.run_file = (p.parent_path() / (p.stem().string() + ".h5")).string();
   v.log = (p.parent_path() / (p.stem().string() + ".verify.log")).string();
   // A run of this very design (the same case text: a rerun of the same goal writes the same design)
-  // left by a killed --verify resumes from its last checkpoint; a run of another design is replaced.
+  // left by a killed --verify resumes from its last checkpoint. A run of another design (the goal or the
+  // fit changed, and with it the optimum) is kept as DESIGN.h5.previous, not deleted: it may be hours of
+  // DEM, and it is still a run of the design its case text names.
   bool resume = false;
   if (fs::exists(v.run_file)) {
     try {
@@ -169,7 +171,15 @@ Verify verify(const core::Goal& g, const calibration::OptimizeResult& r, const s
                core::load_case(design_path).source_text;
     } catch (const std::exception&) {  // unreadable (cut before its first checkpoint): made again
     }
-    if (!resume) fs::remove(v.run_file);
+    if (!resume) {
+      std::error_code ec;
+      fs::rename(v.run_file, v.run_file + ".previous", ec);
+      if (ec)
+        fs::remove(v.run_file);
+      else
+        std::fprintf(stderr, "sift optimize --verify: %s is a run of another design: kept as %s.previous\n",
+                     v.run_file.c_str(), v.run_file.c_str());
+    }
   }
   if (resume) std::fprintf(stderr, "sift optimize --verify: resuming %s\n", v.run_file.c_str());
   simulate(design_path, v.run_file, v.log, o.verify_end_time, o.threads, resume);

@@ -194,6 +194,16 @@ TEST_F(OptimizeCli, VerifyRunsTheDemOfTheDesign) {
   EXPECT_EQ(text("err.txt").find("resuming"), std::string::npos) << text("err.txt");
   const auto j = json("out.txt");
   EXPECT_EQ(resumed["verify"]["classes"], j["verify"]["classes"]);
+  {
+    // Another target, another optimum: the run of the old design is kept aside, not resumed or lost.
+    std::string other = kGoal;
+    other.replace(other.find("d50_mm = 2.5"), 12, "d50_mm = 2.6");
+    std::ofstream(dir_ / "goal2.toml") << other;
+    ASSERT_EQ(sift("optimize goal2.toml -o design.toml --verify --verify-end-time 0.15 --threads 1"), 0)
+        << text("err.txt");
+    EXPECT_TRUE(fs::exists(dir_ / "design.h5.previous")) << text("err.txt");
+    EXPECT_EQ(text("err.txt").find("resuming"), std::string::npos) << text("err.txt");
+  }
   ASSERT_TRUE(j["verify"].is_object());
   const auto& v = j["verify"];
   EXPECT_TRUE(fs::exists(dir_ / "design.h5"));
