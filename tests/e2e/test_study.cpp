@@ -101,8 +101,8 @@ TEST_F(Study, RunsAnalysesAndItsCsvReproducesTheFits) {
       << text("err.txt");
   const auto from_summaries = json("out.txt");
   for (auto it = fit["parameters"].begin(); it != fit["parameters"].end(); ++it)
-    EXPECT_NEAR(from_summaries["parameters"][it.key()]["value"].get<double>(), it.value()["value"].get<double>(),
-                1e-6 * std::abs(it.value()["value"].get<double>()))
+    EXPECT_NEAR(from_summaries["parameters"][it.key()]["value"].get<double>(),
+                it.value()["value"].get<double>(), 1e-6 * std::abs(it.value()["value"].get<double>()))
         << it.key();
 }
 
