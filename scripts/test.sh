@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The whole test command: install dependencies, configure, build (warnings are errors), run the test suite,
-# then the checks of docs/testing.md: the MPI build and the clang-format check; with SIFT_WITH_SANITIZERS=1
-# also an AddressSanitizer + UndefinedBehaviorSanitizer build and a ThreadSanitizer build (opt-in until a
-# whole clean run of both is recorded in docs/testing.md). Exits non-zero on any failure.
+# then the checks of docs/testing.md: the MPI build, the clang-format check, an AddressSanitizer +
+# UndefinedBehaviorSanitizer build and a ThreadSanitizer build (SIFT_WITH_SANITIZERS=0 leaves both out).
+# Exits non-zero on any failure.
 # Opt-in long physics tests: SIFT_TEST_LABELS=long scripts/test.sh
 # Checks can be turned off: SIFT_WITH_MPI_TESTS=0, SIFT_WITH_FORMAT_CHECK=0; SIFT_WITH_ASAN=0 or
 # SIFT_WITH_TSAN=0 leaves out one sanitizer build.
@@ -50,7 +50,7 @@ fi
 # The sanitizer builds (docs/testing.md). No -Werror there: GCC's warnings at -O1 with instrumentation
 # include false ones (-Wmaybe-uninitialized inside std::regex), and the main build already has it.
 # Sanitizers stop the process at the first finding (-fno-sanitize-recover=all), so a finding fails its test.
-sanitizers=${SIFT_WITH_SANITIZERS:-0}
+sanitizers=${SIFT_WITH_SANITIZERS:-1}
 
 # AddressSanitizer + UndefinedBehaviorSanitizer (and LeakSanitizer, part of ASan): the unit and e2e tests;
 # the e2e tests run the instrumented `sift`. SIFT_WITH_ASAN=0 skips it.
@@ -77,10 +77,10 @@ if [[ "${SIFT_WITH_TSAN:-$sanitizers}" == "1" ]]; then
     -DSIFT_SANITIZE=thread -DSIFT_BUILD_BENCH=OFF -DSIFT_NATIVE=OFF
   # The threaded tests: their executables, and their suites for ctest (these executables hold no others).
   cmake --build "$tsan_build" -j "$jobs" --target test_engine_physics test_neighbor_list test_passage_probe \
-    test_simulate
+    test_simulate test_screen_decomposed
   archer=$(sed -n 's/^SIFT_ARCHER_LIBRARY:[A-Z]*=//p' "$tsan_build/CMakeCache.txt")
   (cd "$tsan_build" &&
     OMP_TOOL_LIBRARIES=$archer TSAN_OPTIONS="ignore_noninstrumented_modules=1 ${TSAN_OPTIONS:-}" \
-      ctest --output-on-failure -j "$jobs" -R '^(EnginePhysics|NeighborList|PassageProbe|Simulate)\.')
+      ctest --output-on-failure -j "$jobs" -R '^(EnginePhysics|NeighborList|PassageProbe|Simulate|ScreenDecomposed)\.')
   stage_done "TSan build and threaded tests"
 fi
