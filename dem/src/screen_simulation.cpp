@@ -86,11 +86,6 @@ std::int64_t steps_for(double seconds, double dt) {
 constexpr double kBalanceInterval = 0.05;
 constexpr double kBalanceBin = 1e-3;  // m, the resolution of the work profile along the deck
 
-template <class T>
-void put_all(StateWriter& w, const std::vector<T>& v) {
-  w.put_vector(v);
-}
-
 // Every part's vector, concatenated in part order (on part 0; empty on the others).
 template <class T>
 std::vector<T> concatenated(const std::vector<std::vector<std::byte>>& blobs) {
@@ -396,11 +391,11 @@ void ScreenSimulation::write_snapshot(core::RunFileWriter* out) {
   }
   if (slabs_) {  // every part's spheres, in part order
     StateWriter w;
-    put_all(w, x);
-    put_all(w, v);
-    put_all(w, d);
-    put_all(w, cls);
-    put_all(w, id);
+    w.put_vector(x);
+    w.put_vector(v);
+    w.put_vector(d);
+    w.put_vector(cls);
+    w.put_vector(id);
     const auto blobs = slabs_->gather(w.bytes());
     if (!root()) return;
     x.clear(), v.clear(), d.clear(), cls.clear(), id.clear();
@@ -425,8 +420,8 @@ void ScreenSimulation::flush_events(core::RunFileWriter* out) {
     // Part 0 writes every part's events, ordered by time (a stable sort of the parts' lists in part
     // order: the same file for the same layout), the feed times of other parts' outflow filled in.
     StateWriter w;
-    put_all(w, attempts_buf_);
-    put_all(w, outflow_buf_);
+    w.put_vector(attempts_buf_);
+    w.put_vector(outflow_buf_);
     const auto blobs = slabs_->gather(w.bytes());
     attempts_buf_.clear();
     outflow_buf_.clear();
@@ -460,9 +455,9 @@ std::vector<core::ClassSummary> ScreenSimulation::summary() {
     if (engine_.alive(i)) ++on_deck[p.size_class[i]];
   if (slabs_) {  // part 0 fed every sphere; each part counts what left from its slab and what it holds
     StateWriter w;
-    put_all(w, on_deck);
-    put_all(w, under);
-    put_all(w, over);
+    w.put_vector(on_deck);
+    w.put_vector(under);
+    w.put_vector(over);
     const auto blobs = slabs_->gather(w.bytes());
     for (const auto& b : blobs) {
       if (&b == &blobs.front()) continue;  // part 0's own counts are there already
@@ -554,7 +549,7 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
   tracker_.flush_open(open);
   if (slabs_) {
     StateWriter w;
-    put_all(w, open);
+    w.put_vector(open);
     const auto blobs = slabs_->gather(w.bytes());
     open = concatenated<core::AttemptEvent>(blobs);
   }
@@ -602,10 +597,10 @@ std::vector<std::byte> ScreenSimulation::save() {
       own.push_back(tracker_.state_of(p.id[i]));
     }
     StateWriter mine;
-    put_all(mine, under_);
-    put_all(mine, over_);
-    put_all(mine, ids);
-    put_all(mine, own);
+    mine.put_vector(under_);
+    mine.put_vector(over_);
+    mine.put_vector(ids);
+    mine.put_vector(own);
     const auto blobs = slabs_->gather(mine.bytes());
     if (!root()) return std::move(w.bytes());  // part 0's bytes are the state
     states.resize(std::max<std::size_t>(states.size(), counters_.next_id));

@@ -239,12 +239,15 @@ TEST_F(Explore, KilledExplorationContinues) {
 }
 
 TEST_F(Explore, GridBarsKeepTheOpenAreaAndBudgetZeroRunsNothing) {
-  std::ofstream(dir_ / "grid.toml") << R"([explore]
+  // A 3 x 3 grid at the case's open area, ranked once (no budget), stopping below `target` pp.
+  auto grid = [](const std::string& target) {
+    return R"([explore]
 model = "exponent-constant"
 case = "tiny.toml"
 data = ["*.csv"]
 budget_runs = 0
-target_width_pp = 0.01
+target_width_pp = )" +
+           target + R"(
 feed_rate = "per-width"
 [candidates]
 aperture_x_mm = [3.5, 7]
@@ -252,6 +255,8 @@ aperture_y_mm = [3.5, 10.5]
 points = 3
 open_area = "case"
 )";
+  };
+  std::ofstream(dir_ / "grid.toml") << grid("0.01");
   ASSERT_EQ(sift("explore grid.toml -o g --json"), 0) << text("err.txt");
   const auto doc = json("out.txt");
   ASSERT_EQ(doc["rounds"].size(), 1u);
@@ -262,20 +267,7 @@ open_area = "case"
     // A target just above the widest interval among the candidates without data is met, whatever the
     // intervals of the designs with data (a design the DEM has answered is known from its run).
     const double open = doc["rounds"][0]["widest_without_data_pp"].get<double>();
-    std::ofstream(dir_ / "grid2.toml") << std::string(R"([explore]
-model = "exponent-constant"
-case = "tiny.toml"
-data = ["*.csv"]
-budget_runs = 0
-target_width_pp = )") + std::to_string(open * 1.001 + 1e-9) +
-                                              R"(
-feed_rate = "per-width"
-[candidates]
-aperture_x_mm = [3.5, 7]
-aperture_y_mm = [3.5, 10.5]
-points = 3
-open_area = "case"
-)";
+    std::ofstream(dir_ / "grid2.toml") << grid(std::to_string(open * 1.001 + 1e-9));
     ASSERT_EQ(sift("explore grid2.toml -o g2 --json"), 0) << text("err.txt");
     const auto met = json("out.txt");
     EXPECT_EQ(met["rounds"][0]["stop"], "target") << met["rounds"][0].dump(1);
