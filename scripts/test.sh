@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # The whole test command: install dependencies, configure, build (warnings are errors), run the test suite,
 # then the checks of docs/testing.md: the MPI build, the clang-format check, an AddressSanitizer +
-# UndefinedBehaviorSanitizer build and a ThreadSanitizer build (SIFT_WITH_SANITIZERS=0 leaves both out).
+# UndefinedBehaviorSanitizer build, a ThreadSanitizer build (SIFT_WITH_SANITIZERS=0 leaves both out) and a
+# short run of every fuzz harness (SIFT_WITH_FUZZ=0 leaves it out).
 # Exits non-zero on any failure.
 # Opt-in long physics tests: SIFT_TEST_LABELS=long scripts/test.sh
 # Checks can be turned off: SIFT_WITH_MPI_TESTS=0, SIFT_WITH_FORMAT_CHECK=0; SIFT_WITH_ASAN=0 or
-# SIFT_WITH_TSAN=0 leaves out one sanitizer build.
+# SIFT_WITH_TSAN=0 leaves out one sanitizer build; SIFT_CI_FUZZ_SECONDS (default 20) is each fuzz harness's time.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -83,4 +84,13 @@ if [[ "${SIFT_WITH_TSAN:-$sanitizers}" == "1" ]]; then
     OMP_TOOL_LIBRARIES=$archer TSAN_OPTIONS="ignore_noninstrumented_modules=1 ${TSAN_OPTIONS:-}" \
       ctest --output-on-failure -j "$jobs" -R '^(EnginePhysics|NeighborList|PassageProbe|Simulate|ScreenDecomposed)\.')
   stage_done "TSan build and threaded tests"
+fi
+
+# Fuzzing (docs/testing.md, "Fuzzing"): every libFuzzer harness for a short fixed time from its committed
+# seed corpus. A finding (crash, sanitizer report, hang, broken contract) fails the stage; scripts/fuzz.sh
+# keeps the input in build-fuzz/fuzz-findings/. 20 s each is a smoke run that catches a parser change
+# breaking the contract near the seeds; long campaigns are run by hand (scripts/fuzz.sh, default 30 s).
+if [[ "${SIFT_WITH_FUZZ:-1}" == "1" ]]; then
+  SIFT_FUZZ_SECONDS=${SIFT_CI_FUZZ_SECONDS:-20} SIFT_JOBS=$jobs scripts/fuzz.sh
+  stage_done "fuzz harnesses"
 fi
