@@ -11,6 +11,7 @@ add_library(sift_dem
   src/perforated_deck.cpp
   src/screen_simulation.cpp
   src/slab_decomposition.cpp
+  src/thread_pacer.cpp
 )
 target_include_directories(sift_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_dem PUBLIC sift_core)

@@ -95,6 +95,13 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
       stderr,
       "sift simulate: %s written (%.3f s simulated in %.1f s wall, %d threads, %.3g particle-steps/s)\n",
       o.output.c_str(), sim.time(), wall, o.threads * ranks, steps / wall);
+  // The slot ranges ran on fewer OS threads when that measured faster (a busy machine): say how often.
+  const dem::ThreadPacer& pacer = sim.engine().pacer();
+  if (o.threads > 1 && pacer.steps_on_all() < pacer.steps())
+    std::fprintf(stderr, "sift simulate: %.1f %% of the steps ran on fewer than %d threads (busy cores)\n",
+                 100.0 * static_cast<double>(pacer.steps() - pacer.steps_on_all()) /
+                     static_cast<double>(std::max<std::int64_t>(1, pacer.steps())),
+                 o.threads);
   if (ranks > 1) {
     std::string edges;
     const auto b = sim.slab_bounds();

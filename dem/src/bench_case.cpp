@@ -45,6 +45,7 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
   cfg.skin = 1e-3;
   cfg.box = {nx * a, ny * a};
   cfg.threads = o.threads;
+  cfg.team_threads = o.threads;  // a figure of that many threads, not of the pacer's choice
   Deck deck = FlatDeck{};
   if (o.apertures) {
     core::ScreenDesign d;

@@ -1,37 +1,19 @@
 #include "sift/dem/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
 #include "deck_pass.hpp"
 #include "pair_pass.hpp"
+#include "range_team.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/blow_up.hpp"
 #include "sift/dem/slab_decomposition.hpp"
 #include "sift/dem/state_io.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace sift::dem {
-namespace {
-int thread_id() {
-#ifdef _OPENMP
-  return omp_get_thread_num();
-#else
-  return 0;
-#endif
-}
-int thread_count() {
-#ifdef _OPENMP
-  return omp_get_num_threads();
-#else
-  return 1;
-#endif
-}
-}  // namespace
 
 struct Engine::ThreadScratch {
   PairScratch pair;
@@ -45,12 +27,16 @@ Engine& Engine::operator=(Engine&&) noexcept = default;
 Engine::Engine(const EngineConfig& config, Deck deck) : config_(config), deck_(deck) {
 #ifdef _OPENMP
   threads_ = std::max(1, config.threads);
-  omp_set_dynamic(0);  // the slot ranges assume exactly threads_ threads
+  omp_set_dynamic(0);  // the team the pacer asks for, not fewer (results would not change, the timing would)
 #else
   threads_ = 1;
 #endif
   config_.threads = threads_;
+  config_.team_threads = std::clamp(config.team_threads, 0, threads_);
+  pacer_ = ThreadPacer(threads_, config_.team_threads);
+  team_ = pacer_.team();
   scratch_.resize(threads_);
+  range_out_.resize(threads_);
 }
 
 void Engine::add(const ParticleInit& p) {
@@ -110,7 +96,7 @@ void Engine::rebuild() {
   dead_.assign(live, 0);
   dead_count_ = 0;
   list_.touching_pairs(carried_);  // the histories to carry, before the list is rebuilt
-  list_.build(particles_, config_.box, config_.skin, threads_);
+  list_.build(particles_, config_.box, config_.skin, team_);
   list_.restore_pairs(carried_, new_of_old_);
 
   set_ranges();
@@ -145,7 +131,7 @@ void Engine::rebuild_decomposed(bool carry_list) {
   slabs_->mirror(particles_, config_.skin);
   dead_.assign(owned_, 0);
   dead_count_ = 0;
-  list_.build(particles_, config_.box, config_.skin, threads_, owned_);
+  list_.build(particles_, config_.box, config_.skin, team_, owned_);
   list_.restore_pairs_by_id(id_pairs_, particles_.id);
   set_ranges();
   set_heaviest();
@@ -211,6 +197,19 @@ void Engine::kick(std::size_t lo, std::size_t hi, double h) {
 }
 
 void Engine::step() {
+  // The pacer picks the team of OS threads that run the slot ranges from the step times (a performance
+  // choice only: the results are those of threads_ ranges whatever it picks).
+  team_ = pacer_.team();
+  if (!pacer_.adaptive()) {  // one thread, or a fixed team: nothing to time
+    advance();
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  advance();
+  pacer_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+void Engine::advance() {
   bool rebuild_now = dirty_ || (!config_.skip_pairs && list_.offsets().empty());
   if (slabs_) rebuild_now = slabs_->transport().any(rebuild_now);  // a rebuild is collective
   if (rebuild_now) rebuild();
@@ -225,9 +224,8 @@ void Engine::step() {
   // applies the pending half kick.
   const double dt = config_.time_step;
   const double first = synced_ ? 0.5 * dt : dt;
-  int stale = 0, broken = 0;
-  double max_v2 = 0;
-  auto drift = [&](int t, int& stale_out, int& broken_out, double& max_v2_out) {
+  // Each range's flags and top speed in its own slot, combined after (in any order: or and max).
+  auto drift = [&](int t) {
     const std::size_t lo = even_begin(t), hi = even_begin(t + 1);
     const Vec3 g = config_.gravity;
     const Periodicity box = config_.box;
@@ -260,17 +258,15 @@ void Engine::step() {
       bad |= (v2 + norm2(wi) <= std::numeric_limits<double>::max()) ? 0 : 1;
       mv = std::max(mv, v2);
     }
-    stale_out |= st;
-    broken_out |= bad;
-    max_v2_out = std::max(max_v2_out, mv);
+    range_out_[static_cast<std::size_t>(t)] = {st, bad, mv, {}};
   };
-  // One thread runs the pass itself: a parallel region costs microseconds to open, which is the whole
-  // step of a small engine (the passage probe runs many, one per thread). The same code either way.
-  if (threads_ == 1) {
-    drift(0, stale, broken, max_v2);
-  } else {
-#pragma omp parallel num_threads(threads_) reduction(| : stale, broken) reduction(max : max_v2)
-    drift(thread_id(), stale, broken, max_v2);
+  run_ranges(threads_, team_, drift);
+  int stale = 0, broken = 0;
+  double max_v2 = 0;
+  for (const RangeOut& o : range_out_) {
+    stale |= o.stale;
+    broken |= o.broken;
+    max_v2 = std::max(max_v2, o.max_v2);
   }
   synced_ = false;
   time_ += dt;
@@ -291,15 +287,8 @@ void Engine::step() {
 
 void Engine::synchronize() {
   if (synced_ || !forces_valid_) return;
-  if (threads_ == 1) {
-    kick(0, owned_, 0.5 * config_.time_step);
-  } else {
-#pragma omp parallel num_threads(threads_)
-    {
-      const int t = thread_id();
-      kick(even_begin(t), even_begin(t + 1), 0.5 * config_.time_step);
-    }
-  }
+  run_ranges(threads_, team_,
+             [&](int t) { kick(even_begin(t), even_begin(t + 1), 0.5 * config_.time_step); });
   synced_ = true;
 }
 
@@ -309,8 +298,6 @@ void Engine::compute_forces() {
 
 template <class D>
 void Engine::compute_forces_with(const D& deck) {
-  std::int64_t pair_contacts = 0, deck_contacts = 0;
-  bool wrong_team = false;
   // The pruned list holds the pairs closer than R_i + R_j + inner_skin_ when it was made; a pair left out
   // cannot touch before the two spheres have moved inner_skin_ between them, so it serves until some
   // sphere may have moved half of that (less a relative 1e-9, for rounding). The inner skin is chosen at
@@ -324,21 +311,15 @@ void Engine::compute_forces_with(const D& deck) {
                       : 0.0;
   const double inner_skin = inner_skin_;
   const double prune_skin = prune ? inner_skin : -1.0;
-  if (threads_ == 1) {  // without a parallel region, as in step()
-    const StepCounts c = force_pass(scratch_[0], 0, particles_.size(), deck, prune_skin);
-    pair_contacts = c.pair_contacts;
-    deck_contacts = c.deck_contacts;
-  } else {
-#pragma omp parallel num_threads(threads_) reduction(+ : pair_contacts, deck_contacts) reduction(|| : wrong_team)
-    {
-      const int t = thread_id();
-      wrong_team = thread_count() != threads_;
-      const StepCounts c = force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, prune_skin);
-      pair_contacts += c.pair_contacts;
-      deck_contacts += c.deck_contacts;
-    }
+  run_ranges(threads_, team_, [&](int t) {
+    range_out_[static_cast<std::size_t>(t)].counts =
+        force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, prune_skin);
+  });
+  std::int64_t pair_contacts = 0, deck_contacts = 0;
+  for (const RangeOut& o : range_out_) {
+    pair_contacts += o.counts.pair_contacts;
+    deck_contacts += o.counts.deck_contacts;
   }
-  if (wrong_team) throw core::RuntimeFailure("OpenMP gave a different thread count than requested");
   for (const ThreadScratch& s : scratch_)
     for (std::size_t k = 0; k < s.pair.ghost_slot.size(); ++k)
       particles_.load[s.pair.ghost_slot[k]] += s.pair.ghost_load[k];

@@ -8,15 +8,12 @@
 #include <limits>
 #include <sstream>
 
+#include "range_team.hpp"
 #include "sift/core/contact_time.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/random.hpp"
 #include "sift/core/units.hpp"
 #include "sift/dem/state_io.hpp"
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace sift::dem {
 namespace {
@@ -312,28 +309,22 @@ void ScreenSimulation::feed_batch() {
 }
 
 // After each step: spheres below the plate have passed, spheres beyond the discharge end are oversize,
-// all others are observed by the attempt tracker. The per-sphere work runs on the engine's threads over
-// contiguous slot ranges (the tracker's states are per id, so they do not meet); the attempts that end
-// and the spheres that leave are then taken in thread order, which is slot order for any thread count.
+// all others are observed by the attempt tracker. The per-sphere work runs on the engine's slot ranges
+// and team of threads (the tracker's states are per id, so they do not meet); the attempts that end and
+// the spheres that leave are then taken in range order, which is slot order for any thread count.
 void ScreenSimulation::record_outflow() {
   const auto& p = engine_.particles();
   const Vec3 shift = engine_.deck_displacement();
   const Vec3 vdeck = engine_.deck_velocity();
   const double t = engine_.time();
   tracker_.reserve(counters_.next_id);  // no state is added from the threads
-  const int threads = engine_.config().threads;
-  thread_buf_.resize(static_cast<std::size_t>(threads));
-#pragma omp parallel num_threads(threads)
-  {
-#ifdef _OPENMP
-    const int tid = omp_get_thread_num();
-#else
-    const int tid = 0;
-#endif
-    ThreadBuffers& buf = thread_buf_[static_cast<std::size_t>(tid)];
+  const int ranges = engine_.config().threads;
+  thread_buf_.resize(static_cast<std::size_t>(ranges));
+  run_ranges(ranges, engine_.team_threads(), [&](int range) {
+    ThreadBuffers& buf = thread_buf_[static_cast<std::size_t>(range)];
     buf.attempts.clear();
     buf.leaving.clear();
-    const std::size_t lo = engine_.slot_range_begin(tid), hi = engine_.slot_range_begin(tid + 1);
+    const std::size_t lo = engine_.slot_range_begin(range), hi = engine_.slot_range_begin(range + 1);
     for (std::size_t i = lo; i < hi; ++i) {
       if (!engine_.alive(i)) continue;
       const Vec3 x = p.x[i] - shift;
@@ -349,7 +340,7 @@ void ScreenSimulation::record_outflow() {
         tracker_.observe(t, p.id[i], p.size_class[i], x, p.v[i] - vdeck, r, hole, buf.attempts);
       }
     }
-  }
+  });
   leaving_.clear();
   for (const ThreadBuffers& buf : thread_buf_) {
     attempts_buf_.insert(attempts_buf_.end(), buf.attempts.begin(), buf.attempts.end());

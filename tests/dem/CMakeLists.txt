@@ -6,6 +6,7 @@ sift_add_test(test_passage_probe test_passage_probe.cpp LIBS sift_dem LABELS uni
 sift_add_test(test_screen_feed test_screen_feed.cpp LIBS sift_dem LABELS unit)
 sift_add_test(test_neighbor_list test_neighbor_list.cpp LIBS sift_dem LABELS unit)
 sift_add_test(test_blow_up test_blow_up.cpp LIBS sift_dem LABELS unit)
+sift_add_test(test_thread_pacer test_thread_pacer.cpp LIBS sift_dem LABELS unit)
 sift_add_test(test_state_io test_state_io.cpp LIBS sift_dem LABELS unit)
 find_package(Threads REQUIRED)
 sift_add_test(test_slab_decomposition test_slab_decomposition.cpp LIBS sift_dem Threads::Threads LABELS unit)

@@ -167,11 +167,12 @@ TEST(EnginePhysics, LiftOffOnlyAboveUnitThrowNumber) {
 }
 
 // A small settled pile under tilted gravity; returns all particle state ordered by id.
-std::vector<double> pile_state(int threads, double skin, int steps, int prune_interval = 16) {
+std::vector<double> pile_state(int threads, double skin, int steps, int prune_interval = 16, int team = 0) {
   const auto m = material(0.4, 0.01, 1e-4);
   auto c = config(m, 2e-6, incline_gravity(0.2));
   c.box = {0.012, 0.012};
   c.threads = threads;
+  c.team_threads = team;
   c.skin = skin;
   c.prune_interval = prune_interval;
   Engine e(c, FlatDeck{});
@@ -209,6 +210,18 @@ TEST(EnginePhysics, DeterministicForAGivenThreadCount) {
     const auto a = pile_state(threads, 0.3e-3, 20000), b = pile_state(threads, 0.3e-3, 20000);
     ASSERT_EQ(a.size(), b.size());
     EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << threads;
+  }
+}
+
+// The OS threads that run the slot ranges (the pacer's team, thread_pacer.hpp) are a performance choice
+// only: three ranges run on one, two (one thread takes two ranges, in whatever order the dynamic schedule
+// gives) or three threads, or on the pacer's changing choice, give bit for bit the same state.
+TEST(EnginePhysics, TeamOfThreadsChangesNoResult) {
+  const auto three = pile_state(3, 0.3e-3, 12000, 16, 3);
+  for (int team : {1, 2, 0}) {
+    const auto other = pile_state(3, 0.3e-3, 12000, 16, team);
+    ASSERT_EQ(three.size(), other.size());
+    EXPECT_EQ(std::memcmp(three.data(), other.data(), three.size() * sizeof(double)), 0) << "team " << team;
   }
 }
 

@@ -19,6 +19,7 @@
 #include "sift/dem/deck_motion.hpp"
 #include "sift/dem/neighbor_list.hpp"
 #include "sift/dem/particles.hpp"
+#include "sift/dem/thread_pacer.hpp"
 
 namespace sift::dem {
 
@@ -34,7 +35,11 @@ struct EngineConfig {
   Periodicity box;          // periodic lengths in X and Y (0: open)
   DeckMotion motion;
   Vec3 deck_origin;  // where the deck frame's origin sits in the engine frame (deck at rest)
-  int threads = 1;
+  int threads = 1;   // slot ranges of the passes: the results are bit-identical for a given count
+  // OS threads that run the ranges: 0 lets the engine choose from the measured step times, fewer on a
+  // machine whose cores are busy with other work (thread_pacer.hpp); 1..threads: always that many
+  // (benchmarks of a thread count, tests). A performance setting only: results do not depend on it.
+  int team_threads = 0;
   // Pruned pair list: between rebuilds of the Verlet list, the force pass tests only the pairs that were
   // within a thin inner skin of touching when the pruned list was last made, and remakes it when some
   // sphere may have crossed half that skin; the skin is sized so that this happens about every
@@ -140,6 +145,10 @@ class Engine {
   /// rebuild by each sphere's contacts and list entries. Per-sphere work run on the engine's threads
   /// (a screen's bookkeeping) balances best on the same ranges.
   std::size_t slot_range_begin(int t) const { return range_begin(t); }
+  /// OS threads running the ranges in the last step (the pacer's choice, EngineConfig::team_threads), and
+  /// how many steps ran on all config().threads of them.
+  int team_threads() const { return team_; }
+  const ThreadPacer& pacer() const { return pacer_; }
   /// The force pass's work on slot i as of the last rebuild, in list entries (4 per sphere, 1 per list
   /// entry it heads, 8 per deck feature it touches): what the thread ranges and a decomposed screen's
   /// slab edges are balanced by.
@@ -156,7 +165,14 @@ class Engine {
   void load(class StateReader& in);
 
  private:
-  struct ThreadScratch;  // per thread: the working memory of the two force passes (engine.cpp)
+  struct ThreadScratch;  // per slot range: the working memory of the two force passes (engine.cpp)
+  // Per slot range: what its share of a pass found, combined in range order after the pass.
+  struct RangeOut {
+    int stale = 0, broken = 0;  // drift: a sphere beyond the list's skin; a non-finite state
+    double max_v2 = 0;          // drift: top squared speed, m^2/s^2
+    StepCounts counts;          // force pass
+  };
+  void advance();  // one step, on team_ threads
   void compute_forces();
   template <class D>
   void compute_forces_with(const D& deck);
@@ -202,7 +218,10 @@ class Engine {
   std::int64_t steps_ = 0;
   StepCounts counts_;
 
+  ThreadPacer pacer_{1};
+  int team_ = 1;  // OS threads of the current step
   std::vector<ThreadScratch> scratch_;
+  std::vector<RangeOut> range_out_;
   std::vector<std::uint32_t> order_, new_of_old_;
   std::vector<std::size_t> ranges_;  // threads_ + 1 slot bounds of the force pass (set_ranges)
   std::size_t owned_ = 0;            // slots from here on are ghosts

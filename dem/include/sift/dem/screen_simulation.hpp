@@ -101,7 +101,7 @@ class ScreenSimulation {
     core::OutflowKind kind;
     double y;  // deck frame, m
   };
-  struct ThreadBuffers {  // what one thread of record_outflow() found
+  struct ThreadBuffers {  // what one slot range of record_outflow() found
     std::vector<core::AttemptEvent> attempts;
     std::vector<Leaving> leaving;
   };

@@ -1,0 +1,24 @@
+#pragma once
+// Runs an engine pass's slot ranges on a team of OS threads (private to dem). The ranges are the unit of
+// the results (each writes its own slots and scratch, docs/performance.md "Busy machines"), so which
+// thread runs which range, and on how many threads, changes nothing; the team size is ThreadPacer's.
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace sift::dem {
+
+/// Calls f(t) once for every range t in [0, ranges), on `team` threads (1: on this one, without opening
+/// a parallel region, which costs microseconds: the whole step of a small engine).
+template <class F>
+void run_ranges(int ranges, int team, F&& f) {
+  if (team <= 1 || ranges <= 1) {
+    for (int t = 0; t < ranges; ++t) f(t);
+    return;
+  }
+  // Dynamic: a thread that was descheduled picks up fewer ranges instead of holding back the others.
+#pragma omp parallel for num_threads(team) schedule(dynamic, 1)
+  for (int t = 0; t < ranges; ++t) f(t);
+}
+
+}  // namespace sift::dem
