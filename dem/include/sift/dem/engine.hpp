@@ -3,10 +3,12 @@
 // and against a deck, integrated with velocity Verlet for translation and rotation.
 //
 // Parallel design: the particle slots (sorted by cell, Y slowest) are cut into one contiguous range per
-// thread. A thread computes the pairs listed in the rows of its own i and writes both spheres' loads
-// directly when j is in its range; loads on the few j outside it (pairs across slab boundaries) go to
-// the thread's small ghost buffer, added in a fixed order after the loop. No atomics, no data races,
-// and bit-identical results for a given thread count.
+// thread of --threads. A range's pass computes the pairs listed in the rows of its own i and writes both
+// spheres' loads directly when j is in its range; loads on the few j outside it (pairs across slab
+// boundaries) go to the range's small ghost buffer, added in a fixed order after the loop. No atomics, no
+// data races, and bit-identical results for a given thread count. The ranges run on a team of OS threads
+// that the pacer sizes from the step times (thread_pacer.hpp): fewer than the ranges on busy cores, with
+// the same results.
 // The force evaluation is two passes, private to the engine: the pair pass (dem/src/pair_pass.hpp) and
 // the deck pass (dem/src/deck_pass.hpp), both resolving contacts in SIMD batches with the one kernel of
 // contact_law.hpp.
