@@ -1,6 +1,7 @@
 add_library(sift_core
   src/attempt_stats.cpp
   src/case.cpp
+  src/case_schema.cpp
   src/contact_time.cpp
   src/cpu.cpp
   src/measured_csv.cpp

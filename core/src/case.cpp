@@ -6,10 +6,13 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
+#include "sift/core/case_schema.hpp"
 #include "sift/core/contact_time.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
@@ -45,67 +48,119 @@ const toml::table* section(const toml::table& root, const std::string& name, boo
   return t;
 }
 
-void read_deck(const toml::table& root, Case& c) {
-  TableReader r(section(root, "deck", true), "deck");
+// The values read so far, by field ("deck.length_mm") and in the key's unit: where the schema bounds a key by
+// another (feed.zone_start_mm <= deck.length_mm), the bound is looked up here, so that key is read first.
+using ReadValues = std::map<std::string, double, std::less<>>;
+
+// int64 bounds of an integer key's range (an infinite end: as far as TOML's int64 goes).
+std::int64_t integer_bound(double x, bool open, std::int64_t step) {
+  if (std::isinf(x))
+    return x > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+  return static_cast<std::int64_t>(x) + (open ? step : 0);
+}
+
+/// One section, each key read with the range, required flag and default that case_schema() gives it.
+class SectionReader {
+ public:
+  SectionReader(const toml::table& root, std::string_view name, ReadValues& seen)
+      : name_(name), r_(section(root, name_, true), name_), seen_(seen) {}
+
+  /// The key's value in its unit: as given, else its default; nullopt for an absent key the loader derives.
+  std::optional<double> number(std::string_view key) {
+    const CaseKey& k = case_key(name_, key);
+    const double hi = upper_bound(k);
+    auto v = r_.number(std::string(key), k.range.lo, hi, k.required, k.range.lo_open, k.range.hi_open);
+    if (!v) v = k.default_value;
+    if (!v) return v;
+    // A length that must be > 0 in mm must be so in m too.
+    if (k.unit == "mm" && k.range.lo_open && k.range.lo == 0) positive_length_m(*v, k.field());
+    seen_[k.field()] = *v;
+    return v;
+  }
+  /// Reads each key of the section that sets a design (a sweepable one) and sets it with the schema's
+  /// setter, the one `predict --vary` uses.
+  void design_keys(ScreenDesign& d) {
+    for (const CaseKey* k : sweepable_keys())
+      if (k->section == name_) k->set_design(d, *number(k->key));
+  }
+  std::int64_t integer(std::string_view key) {
+    const CaseKey& k = case_key(name_, key);
+    const auto v = r_.integer(std::string(key), integer_bound(k.range.lo, k.range.lo_open, 1),
+                              integer_bound(k.range.hi, k.range.hi_open, -1), k.required,
+                              "an integer in " + format_range(k.range));
+    return v ? *v : static_cast<std::int64_t>(*k.default_value);
+  }
+  std::vector<double> numbers(std::string_view key) {
+    const CaseKey& k = case_key(name_, key);
+    return r_.numbers(std::string(key), k.range.lo, upper_bound(k), k.range.lo_open, k.range.hi_open);
+  }
+  std::string string(std::string_view key) { return r_.string(std::string(key)).value_or(""); }
+  void finish() const { r_.reject_unknown(); }
+
+ private:
+  double upper_bound(const CaseKey& k) const {
+    if (k.range.hi_key.empty()) return k.range.hi;
+    const auto it = seen_.find(k.range.hi_key);
+    if (it == seen_.end())
+      throw std::logic_error(k.field() + " is read before " + std::string(k.range.hi_key) + ", its bound");
+    return it->second;
+  }
+  std::string name_;
+  TableReader r_;
+  ReadValues& seen_;
+};
+
+void read_deck(const toml::table& root, Case& c, ReadValues& seen) {
+  SectionReader r(root, "deck", seen);
   auto& d = c.design;
-  d.name = r.string("name").value_or("");
-  d.aperture_x = positive_length_m(*r.number("aperture_x_mm", 0, 1000, true, true), "deck.aperture_x_mm");
-  d.aperture_y = positive_length_m(*r.number("aperture_y_mm", 0, 1000, true, true), "deck.aperture_y_mm");
-  d.bar_x = positive_length_m(*r.number("bar_x_mm", 0, 1000, true, true), "deck.bar_x_mm");
-  d.bar_y = positive_length_m(*r.number("bar_y_mm", 0, 1000, true, true), "deck.bar_y_mm");
-  d.length = positive_length_m(*r.number("length_mm", 0, 1e5, true, true), "deck.length_mm");
-  d.thickness = positive_length_m(*r.number("thickness_mm", 0, 100, true, true), "deck.thickness_mm");
-  d.incline_rad = units::from_deg(*r.number("incline_deg", -45, 45, true));
-  const double width_mm = *r.number("width_mm", 0, 1e5, true, true);
-  d.width = positive_length_m(width_mm, "deck.width_mm");
+  d.name = r.string("name");
+  r.design_keys(d);
+  d.width = units::from_mm(*r.number("width_mm"));
   // X is periodic: the width must hold a whole number of pitches, or the hole lattice would not close.
   const double n = d.width / d.pitch_x();
   const double nearest = std::max(1.0, std::round(n));
   if (std::abs(n - nearest) > 1e-6 * nearest) {
     throw InputError(
-        "deck.width_mm", fmt_num(width_mm),
+        "deck.width_mm", fmt_num(seen.at("deck.width_mm")),
         "a whole multiple of the pitch aperture_x_mm + bar_x_mm = " + fmt_num(units::to_mm(d.pitch_x())) +
             " mm (nearest: " + fmt_num(units::to_mm(nearest * d.pitch_x())) + " mm)");
   }
-  r.reject_unknown();
+  r.finish();
 }
 
-void read_vibration(const toml::table& root, Case& c) {
-  TableReader r(section(root, "vibration", true), "vibration");
-  auto& d = c.design;
-  d.amplitude = units::from_mm(*r.number("amplitude_mm", 0, 100, true));
-  d.frequency_hz = *r.number("frequency_hz", 0, 1000, true);
-  d.vibration_angle_rad = units::from_deg(*r.number("angle_deg", 0, 180, true));
-  r.reject_unknown();
+void read_vibration(const toml::table& root, Case& c, ReadValues& seen) {
+  SectionReader r(root, "vibration", seen);
+  r.design_keys(c.design);
+  r.finish();
 }
 
-SurfaceProperties read_surface(TableReader& r) {
+SurfaceProperties read_surface(SectionReader& r) {
   SurfaceProperties s;
-  s.sliding_friction = *r.number("sliding_friction", 0, 10, true);
-  s.rolling_friction = *r.number("rolling_friction", 0, 1, true);
-  s.damping_s = *r.number("damping_s", 0, 1, true);
+  s.sliding_friction = *r.number("sliding_friction");
+  s.rolling_friction = *r.number("rolling_friction");
+  s.damping_s = *r.number("damping_s");
   return s;
 }
 
-void read_material(const toml::table& root, Case& c) {
-  TableReader r(section(root, "material", true), "material");
+void read_material(const toml::table& root, Case& c, ReadValues& seen) {
+  SectionReader r(root, "material", seen);
   auto& m = c.material;
-  m.density_kg_m3 = *r.number("density_kg_m3", 0, 1e5, true, true);
-  m.young_pa = *r.number("young_pa", 0, 1e13, true, true);
-  m.poisson = *r.number("poisson", 0, 0.5, true, false, true);
+  m.density_kg_m3 = *r.number("density_kg_m3");
+  m.young_pa = *r.number("young_pa");
+  m.poisson = *r.number("poisson");
   m.surface = read_surface(r);
-  r.reject_unknown();
-  TableReader w(section(root, "deck_contact", true), "deck_contact");
+  r.finish();
+  SectionReader w(root, "deck_contact", seen);
   c.deck_surface = read_surface(w);
-  w.reject_unknown();
+  w.finish();
 }
 
-void read_feed(const toml::table& root, Case& c) {
-  TableReader r(section(root, "feed", true), "feed");
+void read_feed(const toml::table& root, Case& c, ReadValues& seen) {
+  SectionReader r(root, "feed", seen);
   auto& f = c.feed;
-  f.mass_rate_kg_s = *r.number("rate_kg_s", 0, 1e3, true);
-  const auto d = r.numbers("diameters_mm", 0, 1000, true);
-  const auto w = r.numbers("mass_fractions", 0, 1, false);
+  f.mass_rate_kg_s = *r.number("rate_kg_s");
+  const auto d = r.numbers("diameters_mm");
+  const auto w = r.numbers("mass_fractions");
   if (w.size() != d.size()) {
     throw InputError("feed.mass_fractions", "(" + std::to_string(w.size()) + " values)",
                      "one per diameter (" + std::to_string(d.size()) + ")");
@@ -126,31 +181,27 @@ void read_feed(const toml::table& root, Case& c) {
       throw InputError(field, fmt_num(d[k]), "increasing diameters (greater than " + fmt_num(d[k - 1]) + ")");
     f.classes.push_back({d_m, w[k]});
   }
-  f.zone_start =
-      units::from_mm(r.number("zone_start_mm", 0, units::to_mm(c.design.length), false).value_or(0.0));
-  f.zone_length = positive_length_m(
-      r.number("zone_length_mm", 0, units::to_mm(c.design.length), false, true).value_or(50.0),
-      "feed.zone_length_mm");
+  f.zone_start = units::from_mm(*r.number("zone_start_mm"));
+  f.zone_length = units::from_mm(*r.number("zone_length_mm"));
   if (f.zone_start + f.zone_length > c.design.length * (1 + 1e-12))
     throw InputError("feed.zone_length_mm", fmt_num(units::to_mm(f.zone_length)),
                      "a feed zone inside the deck (zone_start_mm + zone_length_mm <= length_mm)");
-  f.drop_height = units::from_mm(r.number("drop_height_mm", 0, 1000, false).value_or(20.0));
-  f.inlet_speed_m_s = r.number("inlet_speed_m_s", 0, 100, false).value_or(0.1);
-  r.reject_unknown();
+  f.drop_height = units::from_mm(*r.number("drop_height_mm"));
+  f.inlet_speed_m_s = *r.number("inlet_speed_m_s");
+  r.finish();
 }
 
-void read_run(const toml::table& root, Case& c) {
-  TableReader r(section(root, "run", true), "run");
+void read_run(const toml::table& root, Case& c, ReadValues& seen) {
+  SectionReader r(root, "run", seen);
   auto& run = c.run;
-  run.end_time_s = *r.number("end_time_s", 0, 1e6, true, true);
-  run.steady_from_s = r.number("steady_from_s", 0, run.end_time_s, false, false, true).value_or(0.0);
-  run.snapshot_every_s = r.number("snapshot_every_s", 0, kInf, false, true).value_or(0.05);
-  run.checkpoint_every_s = r.number("checkpoint_every_s", 0, kInf, false, true).value_or(0.5);
-  run.max_impact_speed_m_s = r.number("max_impact_speed_m_s", 0, 100, false, true).value_or(1.0);
-  run.skin = positive_length_m(r.number("skin_mm", 0, 100, false, true).value_or(0.5), "run.skin_mm");
-  run.segments = static_cast<int>(r.integer("segments", 1, 10000, false).value_or(10));
-  run.seed = static_cast<std::uint64_t>(
-      r.integer("seed", 0, std::numeric_limits<int64_t>::max(), false).value_or(1));
+  run.end_time_s = *r.number("end_time_s");
+  run.steady_from_s = *r.number("steady_from_s");
+  run.snapshot_every_s = *r.number("snapshot_every_s");
+  run.checkpoint_every_s = *r.number("checkpoint_every_s");
+  run.max_impact_speed_m_s = *r.number("max_impact_speed_m_s");
+  run.skin = units::from_mm(*r.number("skin_mm"));
+  run.segments = static_cast<int>(r.integer("segments"));
+  run.seed = static_cast<std::uint64_t>(r.integer("seed"));
   const auto limits = time_step_limits(c.material, smallest_diameter(c.feed), run.max_impact_speed_m_s);
   // Extreme but in-range inputs (a density of 1e-300 kg/m3, a diameter of 1e-300 mm) make the sphere's
   // mass, and so the contact time and every time step, 0 or NaN: no step could run the case.
@@ -162,7 +213,8 @@ void read_run(const toml::table& root, Case& c) {
                          ", material.density_kg_m3 = " + fmt_num(c.material.density_kg_m3) +
                          ", material.young_pa = " + fmt_num(c.material.young_pa) +
                          ") must be a finite number of seconds > 0; use less extreme values");
-  if (auto dt = r.number("time_step_s", 0, kInf, false, true)) {
+  // Absent, the time step is the recommended one (case_schema: "default automatic").
+  if (auto dt = r.number("time_step_s")) {
     if (*dt > limits.stability) {
       throw InputError("run.time_step_s", fmt_num(*dt),
                        "at most the stability limit " + fmt_num(limits.stability) +
@@ -174,7 +226,7 @@ void read_run(const toml::table& root, Case& c) {
   } else {
     run.time_step_s = limits.recommended;
   }
-  r.reject_unknown();
+  r.finish();
 }
 
 }  // namespace
@@ -198,11 +250,12 @@ Case parse_case(const std::string& toml_text, const std::string& origin) {
       toml_text, origin, kSections, "one of [deck] [vibration] [material] [deck_contact] [feed] [run]");
 
   Case c;
-  read_deck(root, c);
-  read_vibration(root, c);
-  read_material(root, c);
-  read_feed(root, c);
-  read_run(root, c);
+  ReadValues seen;
+  read_deck(root, c, seen);
+  read_vibration(root, c, seen);
+  read_material(root, c, seen);
+  read_feed(root, c, seen);
+  read_run(root, c, seen);
   c.source_text = toml_text;
   return c;
 }

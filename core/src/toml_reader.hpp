@@ -11,15 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "sift/core/case_schema.hpp"
 #include "sift/core/errors.hpp"
 
 namespace sift::core::detail {
 
 inline std::string fmt_num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
+  return format_number(v);
 }
 
 /// Reads one TOML table, remembering which keys were consumed so that anything left is a typo.
@@ -45,15 +43,19 @@ class TableReader {
     else if (auto i = node.value_exact<int64_t>())
       v = static_cast<double>(*i);
     if (!v) throw InputError(field, describe(node), "a number in " + range(lo, hi, lo_open, hi_open));
-    const bool bad = !std::isfinite(*v) || (lo_open ? *v <= lo : *v < lo) || (hi_open ? *v >= hi : *v > hi);
-    if (bad) throw InputError(field, fmt_num(*v), range(lo, hi, lo_open, hi_open));
+    if (!as_range(lo, hi, lo_open, hi_open).contains(*v))
+      throw InputError(field, fmt_num(*v), range(lo, hi, lo_open, hi_open));
     return v;
   }
 
-  std::optional<int64_t> integer(const std::string& key, int64_t lo, int64_t hi, bool required) {
+  /// An integer in [lo, hi]; `allowed_text` replaces the "an integer in [lo, hi]" of messages where given.
+  std::optional<int64_t> integer(const std::string& key, int64_t lo, int64_t hi, bool required,
+                                 const std::string& allowed_text = "") {
     used_.insert(key);
     const std::string field = name_ + "." + key;
-    const std::string allowed = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    const std::string allowed =
+        !allowed_text.empty() ? allowed_text
+                              : "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
     if (!present(key)) {
       if (required) throw InputError(field, "(missing)", allowed);
       return std::nullopt;
@@ -123,10 +125,11 @@ class TableReader {
     return s;
   }
 
-  std::vector<double> numbers(const std::string& key, double lo, double hi, bool lo_open) {
+  std::vector<double> numbers(const std::string& key, double lo, double hi, bool lo_open,
+                              bool hi_open = false) {
     used_.insert(key);
     const std::string field = name_ + "." + key;
-    const std::string allowed = "a non-empty array of numbers in " + range(lo, hi, lo_open, false);
+    const std::string allowed = "a non-empty array of numbers in " + range(lo, hi, lo_open, hi_open);
     if (!present(key)) throw InputError(field, "(missing)", allowed);
     const auto* arr = table_->get(key)->as_array();
     if (!arr || arr->empty()) throw InputError(field, describe(*table_->get(key)), allowed);
@@ -140,8 +143,8 @@ class TableReader {
         v = static_cast<double>(*i);
       const std::string item = field + "[" + std::to_string(k) + "]";
       if (!v) throw InputError(item, describe(node), allowed);
-      if (!std::isfinite(*v) || (lo_open ? *v <= lo : *v < lo) || *v > hi)
-        throw InputError(item, fmt_num(*v), range(lo, hi, lo_open, false));
+      if (!as_range(lo, hi, lo_open, hi_open).contains(*v))
+        throw InputError(item, fmt_num(*v), range(lo, hi, lo_open, hi_open));
       out.push_back(*v);
     }
     return out;
@@ -159,12 +162,16 @@ class TableReader {
   }
 
  private:
+  static KeyRange as_range(double lo, double hi, bool lo_open, bool hi_open) {
+    KeyRange r;
+    r.lo = lo;
+    r.hi = hi;
+    r.lo_open = lo_open;
+    r.hi_open = hi_open;
+    return r;
+  }
   static std::string range(double lo, double hi, bool lo_open, bool hi_open) {
-    auto side = [](double x) {
-      if (x == std::numeric_limits<double>::infinity()) return std::string("inf");
-      return fmt_num(x);
-    };
-    return std::string(lo_open ? "(" : "[") + side(lo) + ", " + side(hi) + (hi_open ? ")" : "]");
+    return format_range(as_range(lo, hi, lo_open, hi_open));
   }
   static std::string describe_node(const toml::node& node) { return describe(node); }
   static std::string describe(const toml::node& node) {

@@ -21,6 +21,8 @@ struct RunControl {
   double skin = 0.5e-3;               // Verlet skin, m
   int segments = 10;                  // along-deck segments for the passing distribution
   std::uint64_t seed = 1;
+
+  bool operator==(const RunControl&) const = default;
 };
 
 struct Case {
@@ -30,6 +32,8 @@ struct Case {
   SurfaceProperties deck_surface;  // friction and damping of particle-deck contacts
   RunControl run;
   std::string source_text;  // the TOML as read, echoed into run files
+
+  bool operator==(const Case&) const = default;
 };
 
 /// Parse and validate a case. `origin` names the source in messages (a path or "<string>").

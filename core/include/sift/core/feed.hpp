@@ -7,6 +7,8 @@ namespace sift::core {
 struct SizeClass {
   double diameter = 0.0;       // m
   double mass_fraction = 0.0;  // of the feed mass, sums to 1 over classes
+
+  bool operator==(const SizeClass&) const = default;
 };
 
 struct Feed {
@@ -16,6 +18,8 @@ struct Feed {
   double zone_length = 0.05;     // m along Y
   double drop_height = 0.02;     // m above the deck top at release
   double inlet_speed_m_s = 0.1;  // downward speed at release
+
+  bool operator==(const Feed&) const = default;
 
   std::vector<double> diameters() const {
     std::vector<double> d;

@@ -12,6 +12,8 @@ struct SurfaceProperties {
   double sliding_friction = 0.3;    // mu_s, -
   double rolling_friction = 0.002;  // mu_r, - (torque mu_r R_i |F_n|)
   double damping_s = 0.0;           // gamma_n, s (normal damping time of eq. 3)
+
+  bool operator==(const SurfaceProperties&) const = default;
 };
 
 struct Material {
@@ -19,6 +21,8 @@ struct Material {
   double young_pa = 1e7;      // Y
   double poisson = 0.29;      // sigma
   SurfaceProperties surface;  // particle-particle friction and damping
+
+  bool operator==(const Material&) const = default;
 
   /// Y~ = Y / (1 - sigma^2), the modulus that appears in eq. 3.
   double effective_modulus() const { return young_pa / (1.0 - poisson * poisson); }

@@ -21,6 +21,8 @@ struct ScreenDesign {
   double frequency_hz = 20.0;           // f
   double vibration_angle_rad = 1.5708;  // beta: angle of the stroke to the deck surface (Y-Z plane)
 
+  bool operator==(const ScreenDesign&) const = default;
+
   double pitch_x() const { return aperture_x + bar_x; }
   double pitch_y() const { return aperture_y + bar_y; }
   /// a_x a_y / ((a_x + b_x)(a_y + b_y)).
