@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -19,6 +18,7 @@
 #include "sift/calibration/fit_file.hpp"
 #include "sift/calibration/least_squares.hpp"
 #include "sift/core/case.hpp"
+#include "sift/core/case_schema.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/measured_csv.hpp"
 #include "sift/core/units.hpp"
@@ -41,32 +41,6 @@ struct PredictOptions {
   double csv_fed = 1e6;  // particles fed per class behind the CSV's counts
 };
 
-/// A design key that --vary can sweep: how to set it (value in the key's unit) and its allowed range.
-struct VaryKey {
-  const char* name;
-  double lo, hi;
-  bool lo_open;
-  std::function<void(core::ScreenDesign&, double)> set;
-};
-
-std::vector<VaryKey> vary_keys() {
-  using core::units::from_deg;
-  using core::units::from_mm;
-  return {
-      {"aperture_x_mm", 0, 1000, true, [](core::ScreenDesign& d, double v) { d.aperture_x = from_mm(v); }},
-      {"aperture_y_mm", 0, 1000, true, [](core::ScreenDesign& d, double v) { d.aperture_y = from_mm(v); }},
-      {"bar_x_mm", 0, 1000, true, [](core::ScreenDesign& d, double v) { d.bar_x = from_mm(v); }},
-      {"bar_y_mm", 0, 1000, true, [](core::ScreenDesign& d, double v) { d.bar_y = from_mm(v); }},
-      {"length_mm", 0, 1e5, true, [](core::ScreenDesign& d, double v) { d.length = from_mm(v); }},
-      {"thickness_mm", 0, 100, true, [](core::ScreenDesign& d, double v) { d.thickness = from_mm(v); }},
-      {"incline_deg", -45, 45, false, [](core::ScreenDesign& d, double v) { d.incline_rad = from_deg(v); }},
-      {"frequency_hz", 0, 1000, false, [](core::ScreenDesign& d, double v) { d.frequency_hz = v; }},
-      {"amplitude_mm", 0, 100, false, [](core::ScreenDesign& d, double v) { d.amplitude = from_mm(v); }},
-      {"angle_deg", 0, 180, false,
-       [](core::ScreenDesign& d, double v) { d.vibration_angle_rad = from_deg(v); }},
-  };
-}
-
 double parse_number(const std::string& text, const std::string& field, const std::string& allowed) {
   double v = 0;
   const auto* end = text.data() + text.size();
@@ -77,19 +51,19 @@ double parse_number(const std::string& text, const std::string& field, const std
 }
 
 struct Sweep {
-  VaryKey key;
+  const core::CaseKey* key;  // one of core::sweepable_keys()
   std::vector<double> values;
 };
 
 Sweep parse_vary(const std::string& spec) {
-  const auto keys = vary_keys();
+  const auto keys = core::sweepable_keys();
   std::string names;
-  for (const auto& k : keys) names += (names.empty() ? "" : ", ") + std::string(k.name);
+  for (const auto* k : keys) names += (names.empty() ? "" : ", ") + std::string(k->key);
   const auto eq = spec.find('=');
   const std::string key = spec.substr(0, eq);
-  const VaryKey* found = nullptr;
-  for (const auto& k : keys)
-    if (key == k.name) found = &k;
+  const core::CaseKey* found = nullptr;
+  for (const auto* k : keys)
+    if (key == k->key) found = k;
   if (!found)
     throw core::InputError("--vary", key.empty() ? spec : key, "KEY=FROM:TO:N with KEY one of " + names);
   const std::string range = eq == std::string::npos ? "" : spec.substr(eq + 1);
@@ -98,19 +72,15 @@ Sweep parse_vary(const std::string& spec) {
   const std::string form = "--vary " + key;
   if (c2 == std::string::npos)
     throw core::InputError(form, range.empty() ? "(no range)" : range, "FROM:TO:N");
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "%s%g, %g]", found->lo_open ? "(" : "[", found->lo, found->hi);
-  const std::string bounds = buf;
+  const std::string bounds = core::format_range(found->range);
   const double from = parse_number(range.substr(0, c1), form + " FROM", "a number in " + bounds);
   const double to = parse_number(range.substr(c1 + 1, c2 - c1 - 1), form + " TO", "a number in " + bounds);
   const double nd = parse_number(range.substr(c2 + 1), form + " N", "a whole number in [1, 10000000]");
   if (nd != std::floor(nd) || nd < 1 || nd > 1e7)
     throw core::InputError(form + " N", range.substr(c2 + 1), "a whole number in [1, 10000000]");
-  for (double v : {from, to}) {
-    if ((found->lo_open ? v <= found->lo : v < found->lo) || v > found->hi)
-      throw core::InputError(form, range, "FROM and TO in " + bounds);
-  }
-  Sweep s{*found, {}};
+  for (double v : {from, to})
+    if (!found->range.contains(v)) throw core::InputError(form, range, "FROM and TO in " + bounds);
+  Sweep s{found, {}};
   const auto n = static_cast<std::size_t>(nd);
   s.values.resize(n);
   for (std::size_t k = 0; k < n; ++k) s.values[k] = n == 1 ? from : from + (to - from) * k / (n - 1);
@@ -321,8 +291,8 @@ void run_predict(const PredictOptions& o) {
     std::vector<core::MeasuredDesign> rows;
     core::ScreenDesign d = named;
     for (double v : sweep.values) {
-      sweep.key.set(d, v);
-      d.name = named.name + "@" + sweep.key.name + "=" + fmt(v, "%.10g");
+      sweep.key->set_design(d, v);
+      d.name = named.name + "@" + std::string(sweep.key->key) + "=" + fmt(v, "%.10g");
       rows.push_back(
           core::measured_from_prediction(predict(model, theta, cov, c, d).passing, c.feed, o.csv_fed));
     }
@@ -332,24 +302,29 @@ void run_predict(const PredictOptions& o) {
     json list = json::array();
     core::ScreenDesign d = c.design;
     for (double v : sweep.values) {
-      sweep.key.set(d, v);
+      sweep.key->set_design(d, v);
       json r = result_json(predict(model, theta, cov, c, d));
       r["value"] = v;
       list.push_back(std::move(r));
     }
-    json j = {{"model", model.name},        {"parameters", params},  {"design", c.design.name},
-              {"segments", c.run.segments}, {"key", sweep.key.name}, {"sweep", std::move(list)}};
+    json j = {{"model", model.name},
+              {"parameters", params},
+              {"design", c.design.name},
+              {"segments", c.run.segments},
+              {"key", std::string(sweep.key->key)},
+              {"sweep", std::move(list)}};
     std::printf("%s\n", j.dump().c_str());
     return;
   }
-  std::printf("model %s, design %s, varying %s\n", model.name.c_str(), c.design.name.c_str(), sweep.key.name);
-  std::printf("%14s %9s %9s %12s", sweep.key.name, "d50_mm", "ep_mm", "imperfection");
+  std::printf("model %s, design %s, varying %s\n", model.name.c_str(), c.design.name.c_str(),
+              std::string(sweep.key->key).c_str());
+  std::printf("%14s %9s %9s %12s", std::string(sweep.key->key).c_str(), "d50_mm", "ep_mm", "imperfection");
   for (const auto& cl : c.feed.classes)
     std::printf(" %9s", (fmt(to_mm(cl.diameter), "%.3g") + "mm%").c_str());
   std::printf("\n");
   core::ScreenDesign d = c.design;
   for (double v : sweep.values) {
-    sweep.key.set(d, v);
+    sweep.key->set_design(d, v);
     const auto p = predict(model, theta, cov, c, d);
     std::printf("%14s %9s %9s %12s", fmt(v, "%.6g").c_str(), fmt(to_mm(p.summary.d50)).c_str(),
                 fmt(to_mm(p.summary.ep)).c_str(), fmt(p.summary.imperfection).c_str());

@@ -77,18 +77,20 @@ class SectionReader {
     seen_[k.field()] = *v;
     return v;
   }
+  /// The value of a required or defaulted key (a std::bad_optional_access for one the loader derives).
+  double value(std::string_view key) { return number(key).value(); }
   /// Reads each key of the section that sets a design (a sweepable one) and sets it with the schema's
   /// setter, the one `predict --vary` uses.
   void design_keys(ScreenDesign& d) {
     for (const CaseKey* k : sweepable_keys())
-      if (k->section == name_) k->set_design(d, *number(k->key));
+      if (k->section == name_) k->set_design(d, value(k->key));
   }
   std::int64_t integer(std::string_view key) {
     const CaseKey& k = case_key(name_, key);
     const auto v = r_.integer(std::string(key), integer_bound(k.range.lo, k.range.lo_open, 1),
                               integer_bound(k.range.hi, k.range.hi_open, -1), k.required,
                               "an integer in " + format_range(k.range));
-    return v ? *v : static_cast<std::int64_t>(*k.default_value);
+    return v ? *v : static_cast<std::int64_t>(k.default_value.value());
   }
   std::vector<double> numbers(std::string_view key) {
     const CaseKey& k = case_key(name_, key);
@@ -115,7 +117,7 @@ void read_deck(const toml::table& root, Case& c, ReadValues& seen) {
   auto& d = c.design;
   d.name = r.string("name");
   r.design_keys(d);
-  d.width = units::from_mm(*r.number("width_mm"));
+  d.width = units::from_mm(r.value("width_mm"));
   // X is periodic: the width must hold a whole number of pitches, or the hole lattice would not close.
   const double n = d.width / d.pitch_x();
   const double nearest = std::max(1.0, std::round(n));
@@ -136,18 +138,18 @@ void read_vibration(const toml::table& root, Case& c, ReadValues& seen) {
 
 SurfaceProperties read_surface(SectionReader& r) {
   SurfaceProperties s;
-  s.sliding_friction = *r.number("sliding_friction");
-  s.rolling_friction = *r.number("rolling_friction");
-  s.damping_s = *r.number("damping_s");
+  s.sliding_friction = r.value("sliding_friction");
+  s.rolling_friction = r.value("rolling_friction");
+  s.damping_s = r.value("damping_s");
   return s;
 }
 
 void read_material(const toml::table& root, Case& c, ReadValues& seen) {
   SectionReader r(root, "material", seen);
   auto& m = c.material;
-  m.density_kg_m3 = *r.number("density_kg_m3");
-  m.young_pa = *r.number("young_pa");
-  m.poisson = *r.number("poisson");
+  m.density_kg_m3 = r.value("density_kg_m3");
+  m.young_pa = r.value("young_pa");
+  m.poisson = r.value("poisson");
   m.surface = read_surface(r);
   r.finish();
   SectionReader w(root, "deck_contact", seen);
@@ -158,7 +160,7 @@ void read_material(const toml::table& root, Case& c, ReadValues& seen) {
 void read_feed(const toml::table& root, Case& c, ReadValues& seen) {
   SectionReader r(root, "feed", seen);
   auto& f = c.feed;
-  f.mass_rate_kg_s = *r.number("rate_kg_s");
+  f.mass_rate_kg_s = r.value("rate_kg_s");
   const auto d = r.numbers("diameters_mm");
   const auto w = r.numbers("mass_fractions");
   if (w.size() != d.size()) {
@@ -181,25 +183,25 @@ void read_feed(const toml::table& root, Case& c, ReadValues& seen) {
       throw InputError(field, fmt_num(d[k]), "increasing diameters (greater than " + fmt_num(d[k - 1]) + ")");
     f.classes.push_back({d_m, w[k]});
   }
-  f.zone_start = units::from_mm(*r.number("zone_start_mm"));
-  f.zone_length = units::from_mm(*r.number("zone_length_mm"));
+  f.zone_start = units::from_mm(r.value("zone_start_mm"));
+  f.zone_length = units::from_mm(r.value("zone_length_mm"));
   if (f.zone_start + f.zone_length > c.design.length * (1 + 1e-12))
     throw InputError("feed.zone_length_mm", fmt_num(units::to_mm(f.zone_length)),
                      "a feed zone inside the deck (zone_start_mm + zone_length_mm <= length_mm)");
-  f.drop_height = units::from_mm(*r.number("drop_height_mm"));
-  f.inlet_speed_m_s = *r.number("inlet_speed_m_s");
+  f.drop_height = units::from_mm(r.value("drop_height_mm"));
+  f.inlet_speed_m_s = r.value("inlet_speed_m_s");
   r.finish();
 }
 
 void read_run(const toml::table& root, Case& c, ReadValues& seen) {
   SectionReader r(root, "run", seen);
   auto& run = c.run;
-  run.end_time_s = *r.number("end_time_s");
-  run.steady_from_s = *r.number("steady_from_s");
-  run.snapshot_every_s = *r.number("snapshot_every_s");
-  run.checkpoint_every_s = *r.number("checkpoint_every_s");
-  run.max_impact_speed_m_s = *r.number("max_impact_speed_m_s");
-  run.skin = units::from_mm(*r.number("skin_mm"));
+  run.end_time_s = r.value("end_time_s");
+  run.steady_from_s = r.value("steady_from_s");
+  run.snapshot_every_s = r.value("snapshot_every_s");
+  run.checkpoint_every_s = r.value("checkpoint_every_s");
+  run.max_impact_speed_m_s = r.value("max_impact_speed_m_s");
+  run.skin = units::from_mm(r.value("skin_mm"));
   run.segments = static_cast<int>(r.integer("segments"));
   run.seed = static_cast<std::uint64_t>(r.integer("seed"));
   const auto limits = time_step_limits(c.material, smallest_diameter(c.feed), run.max_impact_speed_m_s);
