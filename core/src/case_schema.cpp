@@ -66,14 +66,17 @@ CaseKey optional_number(std::string_view section, std::string_view key, std::str
   return k;
 }
 
-// Particle-particle ([material]) and particle-deck ([deck_contact]) contacts have the same three keys.
-void add_surface_keys(std::vector<CaseKey>& t, std::string_view section, std::string_view between) {
+// Particle-particle ([material]) and particle-deck ([deck_contact]) contacts have the same three keys. The
+// meanings are literals: a CaseKey holds views of static text.
+void add_surface_keys(std::vector<CaseKey>& t, std::string_view section) {
   const bool particles = section == "material";
   t.push_back(required_number(section, "sliding_friction", "—", closed(0, 10),
                               particles ? "mu_s between particles" : "mu_s between particle and deck"));
   t.push_back(required_number(section, "rolling_friction", "—", closed(0, 1),
                               particles ? "mu_r between particles" : "mu_r between particle and deck"));
-  t.push_back(required_number(section, "damping_s", "s", closed(0, 1), between));
+  t.push_back(required_number(section, "damping_s", "s", closed(0, 1),
+                              particles ? "normal damping time gamma_n of particle-particle contacts"
+                                        : "normal damping time gamma_n of particle-deck contacts"));
 }
 
 std::vector<CaseKey> make_schema() {
@@ -120,8 +123,8 @@ std::vector<CaseKey> make_schema() {
   t.push_back(required_number("material", "young_pa", "Pa", open_closed(0, 1e13), "Young's modulus Y"));
   t.push_back(
       required_number("material", "poisson", "—", make_range(0, 0.5, false, true), "Poisson ratio sigma"));
-  add_surface_keys(t, "material", "normal damping time gamma_n of particle-particle contacts");
-  add_surface_keys(t, "deck_contact", "normal damping time gamma_n of particle-deck contacts");
+  add_surface_keys(t, "material");
+  add_surface_keys(t, "deck_contact");
   // [feed]
   t.push_back(required_number("feed", "rate_kg_s", "kg/s", closed(0, 1000), "feed mass rate"));
   CaseKey diameters = required_number("feed", "diameters_mm", "mm", open_closed(0, 1000), "size classes");
