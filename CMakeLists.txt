@@ -87,6 +87,8 @@ if(SIFT_MPI)
 endif()
 
 add_subdirectory(core)
+add_subdirectory(stats)
+add_subdirectory(io)
 add_subdirectory(dem)
 foreach(lib process_models calibration report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)

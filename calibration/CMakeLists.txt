@@ -10,7 +10,7 @@ add_library(sift_calibration
 )
 target_include_directories(sift_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_calibration
-  PUBLIC sift_models sift_core nlohmann_json::nlohmann_json
+  PUBLIC sift_models sift_io sift_core nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::NLOPT GSL::gsl Eigen3::Eigen)
 # GCC 12's AVX-512 intrinsics headers trip -Wmaybe-uninitialized inside Eigen's packet code under
 # -march=native (a false positive in the compiler's own header, not in this code).

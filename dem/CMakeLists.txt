@@ -13,7 +13,8 @@ add_library(sift_dem
   src/slab_decomposition.cpp
 )
 target_include_directories(sift_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sift_dem PUBLIC sift_core)
+# The screen writes run files; the passage probe reports attempt statistics.
+target_link_libraries(sift_dem PUBLIC sift_core sift_io sift_stats)
 # The contact kernel's square roots vectorise only when they need not set errno (nothing reads it);
 # public, because the kernel is inline and vectorises wherever it is compiled (bench/, tests/).
 target_compile_options(sift_dem PUBLIC -fno-math-errno)

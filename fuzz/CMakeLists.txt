@@ -1,7 +1,7 @@
 # libFuzzer harnesses of the input parsers (docs/testing.md, "Fuzzing"; scripts/fuzz.sh runs them).
 # Configure with clang: CC=clang CXX=clang++ cmake -S . -B build-fuzz -DSIFT_FUZZ=ON
 #   -DSIFT_BUILD_TESTS=OFF -DSIFT_BUILD_BENCH=OFF -DSIFT_OPENMP=OFF, then build the target sift_fuzz (only
-# the harnesses and the libraries they link: core, process_models, calibration; not dem or apps).
+# the harnesses and the libraries they link: core, io, stats, process_models, calibration; not dem or apps).
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "SIFT_FUZZ=ON needs clang (libFuzzer), and the C++ compiler is ${CMAKE_CXX_COMPILER_ID}: "
                       "configure a separate build folder with CC=clang CXX=clang++ cmake -S . -B build-fuzz "
@@ -13,7 +13,7 @@ set(SIFT_FUZZ_SANITIZERS address,undefined)
 # The libraries the harnesses reach: coverage instrumentation without libFuzzer's main, and the sanitizers.
 # Their link interface carries the sanitizer runtimes, so that anything else in this tree that links them
 # still links.
-foreach(lib sift_core sift_models sift_calibration)
+foreach(lib sift_core sift_stats sift_io sift_models sift_calibration)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,${SIFT_FUZZ_SANITIZERS}
                                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(${lib} INTERFACE -fsanitize=${SIFT_FUZZ_SANITIZERS})
@@ -38,11 +38,11 @@ foreach(f sift_fuzz_toml)
                                       -fno-sanitize-recover=all -fno-omit-frame-pointer)
 endforeach()
 
-sift_add_fuzzer(fuzz_case sift_core)
-sift_add_fuzzer(fuzz_measured_csv sift_core)
+sift_add_fuzzer(fuzz_case sift_io)
+sift_add_fuzzer(fuzz_measured_csv sift_io)
 sift_add_fuzzer(fuzz_fit_json sift_calibration)
-sift_add_fuzzer(fuzz_study sift_core)
-sift_add_fuzzer(fuzz_goal sift_core)
-sift_add_fuzzer(fuzz_space sift_core)
+sift_add_fuzzer(fuzz_study sift_io)
+sift_add_fuzzer(fuzz_goal sift_io)
+sift_add_fuzzer(fuzz_space sift_io)
 # The run-file harness edits the template with the HDF5 C API.
-sift_add_fuzzer(fuzz_run_file sift_core hdf5::hdf5)
+sift_add_fuzzer(fuzz_run_file sift_io hdf5::hdf5)

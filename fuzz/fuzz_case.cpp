@@ -6,7 +6,7 @@
 
 #include "case_invariants.hpp"
 #include "fuzz_common.hpp"
-#include "sift/core/case.hpp"
+#include "sift/io/case.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -10,7 +10,7 @@
 #include "case_invariants.hpp"
 #include "fuzz_common.hpp"
 #include "fuzz_files.hpp"
-#include "sift/core/goal.hpp"
+#include "sift/io/goal.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace sift;

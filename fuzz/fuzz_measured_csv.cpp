@@ -9,7 +9,7 @@
 
 #include "case_invariants.hpp"
 #include "fuzz_common.hpp"
-#include "sift/core/measured_csv.hpp"
+#include "sift/io/measured_csv.hpp"
 
 namespace {
 

@@ -36,9 +36,9 @@
 #include "case_invariants.hpp"
 #include "fuzz_common.hpp"
 #include "fuzz_files.hpp"
-#include "sift/core/case.hpp"
 #include "sift/core/events.hpp"
-#include "sift/core/run_file.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/run_file.hpp"
 
 namespace {
 

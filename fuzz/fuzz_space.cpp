@@ -8,7 +8,8 @@
 #include "case_invariants.hpp"
 #include "fuzz_common.hpp"
 #include "fuzz_files.hpp"
-#include "sift/core/explore.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/explore.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace sift;

@@ -9,7 +9,7 @@
 #include "case_invariants.hpp"
 #include "fuzz_common.hpp"
 #include "fuzz_files.hpp"
-#include "sift/core/study.hpp"
+#include "sift/io/study.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using sift::fuzz::require;

@@ -13,7 +13,7 @@ function(sift_add_test name source)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endfunction()
 
-foreach(area core dem models calibration report e2e)
+foreach(area core stats io dem models calibration report e2e)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

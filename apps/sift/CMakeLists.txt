@@ -15,7 +15,7 @@ add_executable(sift
   ranks.cpp
   child.cpp
 )
-target_link_libraries(sift PRIVATE sift_dem sift_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(sift PRIVATE sift_dem sift_io sift_stats sift_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(sift PRIVATE sift_calibration sift_models)
 target_link_libraries(sift PRIVATE sift_report)
 if(SIFT_MPI)

@@ -8,8 +8,8 @@
 
 #include "commands.hpp"
 #include "json_out.hpp"
-#include "sift/core/run_file.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/run_file.hpp"
 
 namespace sift::app {
 namespace {

@@ -32,9 +32,10 @@
 #include "sift/calibration/least_squares.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
-#include "sift/core/explore.hpp"
-#include "sift/core/run_file.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/explore.hpp"
+#include "sift/io/run_file.hpp"
 #include "sift/process_models/registry.hpp"
 
 namespace sift::app {

@@ -24,13 +24,13 @@
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "sift/calibration/optimize.hpp"
-#include "sift/core/attempt_stats.hpp"
-#include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
-#include "sift/core/goal.hpp"
-#include "sift/core/run_file.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/goal.hpp"
+#include "sift/io/run_file.hpp"
 #include "sift/process_models/partition.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace sift::app {
 namespace {

@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "sift/core/case.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
 #include "sift/dem/passage_probe.hpp"
+#include "sift/io/case.hpp"
 
 namespace sift::app {
 namespace {

@@ -18,10 +18,10 @@
 #include "sift/calibration/efficiency_curve.hpp"
 #include "sift/calibration/fit_file.hpp"
 #include "sift/calibration/least_squares.hpp"
-#include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
-#include "sift/core/measured_csv.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/measured_csv.hpp"
 #include "sift/process_models/partition.hpp"
 #include "sift/process_models/registry.hpp"
 

@@ -14,11 +14,11 @@
 
 #include "commands.hpp"
 #include "ranks.hpp"
-#include "sift/core/case.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
-#include "sift/core/run_file.hpp"
 #include "sift/dem/screen_simulation.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/run_file.hpp"
 
 namespace sift::app {
 namespace {

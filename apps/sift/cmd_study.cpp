@@ -31,15 +31,15 @@
 #include "sift/calibration/data_set.hpp"
 #include "sift/calibration/fit.hpp"
 #include "sift/calibration/fit_file.hpp"
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
-#include "sift/core/measured_csv.hpp"
-#include "sift/core/run_file.hpp"
-#include "sift/core/study.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/measured_csv.hpp"
+#include "sift/io/run_file.hpp"
+#include "sift/io/study.hpp"
 #include "sift/process_models/registry.hpp"
 #include "sift/report/report.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace sift::app {
 namespace {

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "sift/calibration/data_set.hpp"
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/hazard.hpp"
-#include "sift/core/run_file.hpp"
+#include "sift/io/run_file.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace sift::app {
 

@@ -5,9 +5,10 @@
 #include <sstream>
 
 #include "json_out.hpp"
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/case.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace sift::app {
 

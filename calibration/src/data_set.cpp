@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/case.hpp"
 
 namespace sift::calibration {
 

@@ -6,7 +6,7 @@
 
 #include "sift/calibration/data_set.hpp"
 #include "sift/core/errors.hpp"
-#include "sift/core/run_file.hpp"
+#include "sift/io/run_file.hpp"
 
 namespace sift::calibration {
 

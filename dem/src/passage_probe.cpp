@@ -9,13 +9,13 @@
 #include <random>
 #include <string>
 
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/contact_time.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/random.hpp"
 #include "sift/core/units.hpp"
 #include "sift/dem/attempt_tracker.hpp"
 #include "sift/dem/engine.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace sift::dem {
 namespace {

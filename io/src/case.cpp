@@ -1,4 +1,4 @@
-#include "sift/core/case.hpp"
+#include "sift/io/case.hpp"
 
 #include <toml++/toml.h>
 

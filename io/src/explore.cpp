@@ -1,4 +1,4 @@
-#include "sift/core/explore.hpp"
+#include "sift/io/explore.hpp"
 
 #include <glob.h>
 #include <toml++/toml.h>
@@ -13,8 +13,9 @@
 #include <sstream>
 
 #include "sift/core/errors.hpp"
-#include "sift/core/goal.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/goal.hpp"
 #include "toml_reader.hpp"
 
 namespace sift::core {

@@ -1,4 +1,4 @@
-#include "sift/core/goal.hpp"
+#include "sift/io/goal.hpp"
 
 #include <toml++/toml.h>
 
@@ -13,6 +13,7 @@
 
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
+#include "sift/io/case.hpp"
 #include "toml_reader.hpp"
 
 namespace sift::core {

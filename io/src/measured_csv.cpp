@@ -1,4 +1,4 @@
-#include "sift/core/measured_csv.hpp"
+#include "sift/io/measured_csv.hpp"
 
 #include <algorithm>
 #include <array>

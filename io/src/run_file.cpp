@@ -5,7 +5,7 @@
 // checkpoint. The checkpoint records how many rows every table and how many snapshot frames it covers:
 // --resume cuts the tables back to those counts, so the rows the DEM regenerates after the checkpoint
 // replace, rather than duplicate, whatever was written after it.
-#include "sift/core/run_file.hpp"
+#include "sift/io/run_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -26,9 +26,10 @@
 #include <tuple>
 
 #include "hdf5_util.hpp"
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/contact_time.hpp"
 #include "sift/core/errors.hpp"
+#include "sift/io/case.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace sift::core {
 namespace {

@@ -1,4 +1,4 @@
-#include "sift/core/study.hpp"
+#include "sift/io/study.hpp"
 
 #include <toml++/toml.h>
 
@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "sift/core/errors.hpp"
+#include "sift/io/case.hpp"
 #include "toml_reader.hpp"
 
 namespace sift::core {

@@ -1,6 +1,6 @@
 // Attempt statistics and passings from event rows (docs/physics.md, "Attempt statistics without censoring
 // bias").
-#include "sift/core/attempt_stats.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 #include <gsl/gsl_cdf.h>
 

@@ -1,4 +1,3 @@
-sift_add_test(test_measured_csv test_measured_csv.cpp LIBS sift_core LABELS unit)
 sift_add_test(test_least_squares test_least_squares.cpp LIBS sift_calibration LABELS unit)
 sift_add_test(test_fit_recovery test_fit_recovery.cpp LIBS sift_calibration LABELS unit)
 sift_add_test(test_fit_cli test_fit_cli.cpp LIBS sift_calibration LABELS unit)
@@ -6,13 +5,13 @@ sift_add_test(test_fit_cli test_fit_cli.cpp LIBS sift_calibration LABELS unit)
 target_compile_definitions(test_fit_cli PRIVATE SIFT_BINARY="$<TARGET_FILE:sift>")
 add_dependencies(test_fit_cli sift)
 # Predictions on data/cases written as CSV, read back and fitted (every model), and `sift predict --csv`.
-sift_add_test(test_csv_round_trip test_csv_round_trip.cpp LIBS sift_calibration LABELS unit)
+sift_add_test(test_csv_round_trip test_csv_round_trip.cpp LIBS sift_calibration sift_io LABELS unit)
 target_compile_definitions(test_csv_round_trip PRIVATE SIFT_BINARY="$<TARGET_FILE:sift>"
                                                        SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_csv_round_trip sift)
 sift_add_test(test_bands test_bands.cpp LIBS sift_calibration LABELS unit)
 sift_add_test(test_multifidelity test_multifidelity.cpp LIBS sift_calibration LABELS unit)
 # Screen design by optimisation: goals on a model fitted to a synthetic series (calibration/optimize.hpp).
-sift_add_test(test_optimize test_optimize.cpp LIBS sift_calibration LABELS unit)
+sift_add_test(test_optimize test_optimize.cpp LIBS sift_calibration sift_io LABELS unit)
 # FIT.json and passage-probe JSON inputs that the fuzzers found mishandled (docs/testing.md, "Fuzzing").
 sift_add_test(test_json_inputs test_json_inputs.cpp LIBS sift_calibration LABELS unit)

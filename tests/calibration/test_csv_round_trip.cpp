@@ -18,8 +18,8 @@
 
 #include "sift/calibration/data_set.hpp"
 #include "sift/calibration/fit.hpp"
-#include "sift/core/case.hpp"
-#include "sift/core/measured_csv.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/measured_csv.hpp"
 #include "sift/process_models/registry.hpp"
 
 namespace cal = sift::calibration;

@@ -17,7 +17,8 @@
 #include "sift/calibration/fit_file.hpp"
 #include "sift/calibration/optimize.hpp"
 #include "sift/core/errors.hpp"
-#include "sift/core/goal.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/goal.hpp"
 #include "sift/process_models/partition.hpp"
 #include "synthetic.hpp"
 

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "../common/case_toml.hpp"
-#include "sift/core/case.hpp"
-#include "sift/core/run_file.hpp"
 #include "sift/dem/screen_simulation.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/run_file.hpp"
 #include "thread_transport.hpp"
 
 namespace {

@@ -16,7 +16,7 @@
 #include <utility>
 #include <vector>
 
-#include "sift/core/case.hpp"
+#include "sift/io/case.hpp"
 #include "sift_dir.hpp"
 #include "tiny_case.hpp"
 

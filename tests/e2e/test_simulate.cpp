@@ -15,7 +15,7 @@
 #include <string>
 #include <thread>
 
-#include "sift/core/run_file.hpp"
+#include "sift/io/run_file.hpp"
 #include "tiny_case.hpp"
 
 namespace fs = std::filesystem;

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "../common/case_toml.hpp"
-#include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
+#include "sift/io/case.hpp"
 
 namespace {
 

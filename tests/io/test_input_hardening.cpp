@@ -18,11 +18,11 @@
 #include <vector>
 
 #include "../common/case_toml.hpp"
-#include "sift/core/attempt_stats.hpp"
-#include "sift/core/case.hpp"
 #include "sift/core/errors.hpp"
-#include "sift/core/measured_csv.hpp"
-#include "sift/core/run_file.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/measured_csv.hpp"
+#include "sift/io/run_file.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "sift/core/errors.hpp"
-#include "sift/core/measured_csv.hpp"
+#include "sift/io/measured_csv.hpp"
 
 using sift::core::InputError;
 using sift::core::parse_measured_csv;

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "../common/case_toml.hpp"
-#include "sift/core/case.hpp"
-#include "sift/core/run_file.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/run_file.hpp"
 
 namespace sift::testing {
 

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "sift/core/errors.hpp"
-#include "sift/core/run_file.hpp"
+#include "sift/io/run_file.hpp"
 #include "sift/report/data.hpp"
 #include "sift/report/figures.hpp"
 #include "synthetic_run.hpp"

@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/errors.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace {
 

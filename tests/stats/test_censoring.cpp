@@ -11,8 +11,8 @@
 #include <random>
 #include <vector>
 
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/random.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace {
 

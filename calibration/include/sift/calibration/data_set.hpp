@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "sift/core/feed.hpp"
-#include "sift/core/measured_csv.hpp"
 #include "sift/core/passing_result.hpp"
 #include "sift/core/screen_design.hpp"
+#include "sift/io/measured_csv.hpp"
 
 namespace sift::core {
 struct RunData;

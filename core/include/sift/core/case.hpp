@@ -1,7 +1,6 @@
 #pragma once
-// A simulation case: the screen design, what is fed, the material, and how the run is controlled.
-// Loaded from TOML (keys carry their unit: aperture_x_mm, frequency_hz, ...). Unknown keys, missing
-// keys, wrong types and out-of-range values are InputErrors naming the key, value and allowed range.
+// A simulation case: the screen design, what is fed, the material, and how the run is controlled. The case
+// file (TOML) that holds one is read by the input/output library (sift/io/case.hpp).
 #include <cstdint>
 #include <string>
 
@@ -31,10 +30,6 @@ struct Case {
   RunControl run;
   std::string source_text;  // the TOML as read, echoed into run files
 };
-
-/// Parse and validate a case. `origin` names the source in messages (a path or "<string>").
-Case parse_case(const std::string& toml_text, const std::string& origin = "<string>");
-Case load_case(const std::string& path);
 
 /// Largest particle diameter of the feed (m); smallest likewise.
 double largest_diameter(const Feed& feed);

@@ -1,28 +1,7 @@
 #pragma once
-// A design space for `sift explore` (docs/user-guide.md, "Choosing the next simulation"): active
-// learning that spends a budget of DEM runs where the calibrated model is least sure. The file format:
-//
-//   [explore]
-//   model = "shape-constant"          # the process model fitted each round (sift fit --list-models)
-//   case = "../cases/base.toml"       # the template of every DEM run: material, vibration, feed, deck
-//                                     # length, run control; relative to the space file
-//   data = ["../../out/study/summaries/*.json"]  # inputs already there (run files, measured CSV, probe
-//                                     # JSON, study summaries); patterns with * ? [...] in the file name
-//   budget_runs = 3                   # DEM runs at most (0: fit and rank once, run nothing)
-//   target_width_pp = 2.0             # stop once every candidate's widest 95 % interval is narrower
-//   criterion = "widest_class_interval"   # the only one so far (the default)
-//   end_time_s = 0.4                  # optional: the runs' end time instead of the case's
-//   steady_from_s = 0.1               # optional: the runs' steady window start instead of the case's
-//   seed = 1                          # optional: the runs' seed instead of the case's run.seed
-//   feed_rate = "case"                # or "per-width": the case's rate scaled by width / case width
-//
-//   [candidates]                      # either a list ...
-//   designs = [{aperture_x_mm = 3.5, aperture_y_mm = 7, bar_x_mm = 3, bar_y_mm = 6}, ...]
-//   # ... or a grid: `points` values per axis from lo to hi, evenly spaced (one value if lo = hi)
-//   aperture_x_mm = [3.5, 14]
-//   aperture_y_mm = [3.5, 14]
-//   points = 4
-//   open_area = "case"                # or a number in (0, 1): the open area of bars not given
+// A design space for `sift explore` (docs/user-guide.md, "Choosing the next simulation"): active learning
+// that spends a budget of DEM runs where the calibrated model is least sure. The space file that holds one
+// is read by the input/output library (sift/io/explore.hpp, which also describes its format).
 //
 // Bars not given (every grid point; a listed design without bar_x_mm or bar_y_mm) keep the open area
 // with bars proportional to their apertures, b_x / a_x = b_y / a_y = 1 / sqrt(open_area) - 1, which gives
@@ -66,14 +45,6 @@ struct ExploreSpace {
   bool grid = false;  // candidates from a grid (else a list)
   std::vector<ExploreCandidate> candidates;
 };
-
-/// Parse and validate a space; loads the case (errors inside it are reported under explore.case),
-/// expands the data patterns and builds every candidate's case text (a candidate the case cannot take is
-/// an error naming candidates.designs[k] or the grid). Unknown keys and bad values are InputErrors naming
-/// the field, its value and the allowed range. `base_dir` resolves relative paths.
-ExploreSpace parse_space(const std::string& toml_text, const std::string& origin,
-                         const std::string& base_dir);
-ExploreSpace load_space(const std::string& path);
 
 /// The design of apertures a_x, a_y (m) on the space's case: bars as given, or else by the open-area
 /// rule above; width the whole number of pitches nearest the case's.

@@ -41,9 +41,9 @@
 #include <span>
 #include <vector>
 
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/case.hpp"
 #include "sift/core/screen_design.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace sift::dem {
 

@@ -18,11 +18,11 @@
 
 #include "sift/core/case.hpp"
 #include "sift/core/events.hpp"
-#include "sift/core/run_file.hpp"
 #include "sift/dem/attempt_tracker.hpp"
 #include "sift/dem/engine.hpp"
 #include "sift/dem/slab_decomposition.hpp"
 #include "sift/dem/transport.hpp"
+#include "sift/io/run_file.hpp"
 
 namespace sift::dem {
 

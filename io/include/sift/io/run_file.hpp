@@ -23,17 +23,10 @@
 
 #include "sift/core/case.hpp"
 #include "sift/core/events.hpp"
-#include "sift/core/hazard.hpp"
-#include "sift/core/passing_result.hpp"
+#include "sift/core/run_data.hpp"
 #include "sift/core/vec3.hpp"
 
 namespace sift::core {
-
-struct ClassSummary {
-  double diameter = 0;  // m
-  std::int64_t fed_count = 0, undersize_count = 0, oversize_count = 0, on_deck_count = 0;
-  double fed_mass_kg = 0, undersize_mass_kg = 0, oversize_mass_kg = 0, on_deck_mass_kg = 0;
-};
 
 /// One snapshot frame of the particles on the deck (deck frame, SI).
 struct Snapshot {
@@ -74,41 +67,6 @@ class RunFileWriter {
   struct Impl;
   explicit RunFileWriter(std::unique_ptr<Impl> impl);  // used by resume()
   std::unique_ptr<Impl> impl_;
-};
-
-/// Statistics of one size class computed from the events of a run (docs/physics.md).
-struct AttemptClassStats {
-  double diameter = 0;        // m
-  std::int64_t attempts = 0;  // closed attempts (passes + failures) started in the steady window
-  std::int64_t passes = 0;
-  double p_single_attempt = 0;  // passes / attempts
-  // 95 % interval of p_single_attempt, clustered by particle (core::clustered_rate), and its dispersion
-  // factor (cluster-robust variance / binomial variance, >= 1).
-  double p_ci_low = 0, p_ci_high = 0;
-  double p_dispersion = 1;
-  // Mean attempt number at passage, over particles that passed: conditional on passing, so it is not
-  // 1 / p when particles are censored (leave as oversize, or are on the deck when the run ends).
-  double mean_attempts_to_pass = 0;
-  std::vector<std::int64_t> attempts_to_pass_histogram;  // [k-1] = number passed at attempt k
-  // Life table of the particles fed in the steady window, followed until they pass or are censored.
-  std::vector<HazardRow> hazard;
-  std::int64_t life_table_particles = 0;
-  double constant_hazard_p_value = 0;  // test of h(k) = p for all k on the censored data (NaN: too few)
-  int constant_hazard_dof = 0;
-  double geometric_law_p_value = 0;  // the same test: independent attempts of one p <=> geometric law
-  double attempts_per_m = 0;         // attempts per particle per metre of deck travelled
-  double mean_residence_time_s = 0;
-};
-
-struct RunData {
-  Case config;  // parsed from /parameters case_toml
-  std::uint64_t seed = 0;
-  double time_step_s = 0;
-  double end_time_s = 0;  // last time reached by the run
-  std::vector<ClassSummary> summary;
-  PassingResult passing;  // over the steady window, along-deck per run.segments
-  std::vector<AttemptClassStats> attempts;
-  double mass_balance_error_kg = 0;  // |fed - undersize - oversize - on deck| summed over classes
 };
 
 /// Read a run file and compute passings and attempt statistics. Errors name the file and dataset.

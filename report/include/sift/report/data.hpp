@@ -7,12 +7,12 @@
 #include <string>
 #include <vector>
 
-#include "sift/core/attempt_stats.hpp"
 #include "sift/core/feed.hpp"
-#include "sift/core/run_file.hpp"
 #include "sift/core/screen_design.hpp"
+#include "sift/io/run_file.hpp"
 #include "sift/process_models/partition.hpp"
 #include "sift/process_models/registry.hpp"
+#include "sift/stats/attempt_stats.hpp"
 
 namespace sift::report {
 

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "sift/core/run_file.hpp"
+#include "sift/io/run_file.hpp"
 
 namespace sift::report {
 

@@ -13,7 +13,7 @@
 #include "sift/core/events.hpp"
 #include "sift/core/hazard.hpp"
 #include "sift/core/passing_result.hpp"
-#include "sift/core/run_file.hpp"
+#include "sift/core/run_data.hpp"
 #include "sift/core/screen_design.hpp"
 
 namespace sift::core {
