@@ -3,6 +3,8 @@
 add_library(sift_core
   src/contact_time.cpp
   src/cpu.cpp
+  src/explore.cpp
+  src/goal.cpp
   src/screen_design.cpp
 )
 target_include_directories(sift_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -179,18 +179,6 @@ void read_run(const toml::table& root, Case& c) {
 
 }  // namespace
 
-double largest_diameter(const Feed& feed) {
-  double d = 0;
-  for (const auto& c : feed.classes) d = std::max(d, c.diameter);
-  return d;
-}
-
-double smallest_diameter(const Feed& feed) {
-  double d = kInf;
-  for (const auto& c : feed.classes) d = std::min(d, c.diameter);
-  return d;
-}
-
 Case parse_case(const std::string& toml_text, const std::string& origin) {
   static const std::set<std::string> kSections = {"deck",         "vibration", "material",
                                                   "deck_contact", "feed",      "run"};

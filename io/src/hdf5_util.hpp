@@ -1,6 +1,7 @@
 #pragma once
-// Private helpers for core's HDF5 code: owning handles, a scoped silencer for HDF5's own error dumps, and
-// typed attribute/dataset access that throws with the object's name instead of returning negative ids.
+// Private helpers for io's HDF5 code (the run files): owning handles, a scoped silencer for HDF5's own error
+// dumps, and typed attribute/dataset access that throws with the object's name instead of returning negative
+// ids.
 #include <hdf5.h>
 
 #include <cstdint>

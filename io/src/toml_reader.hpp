@@ -1,6 +1,6 @@
 #pragma once
-// Reading validated TOML tables (private to core): every value checked against its range, every key
-// consumed, anything left over a typo. Used by the case loader and the study loader.
+// Reading validated TOML tables (private to io): every value checked against its range, every key
+// consumed, anything left over a typo. Used by the case, study, goal and space loaders.
 #include <toml++/toml.h>
 
 #include <cmath>
@@ -14,13 +14,6 @@
 #include "sift/core/errors.hpp"
 
 namespace sift::core::detail {
-
-inline std::string fmt_num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
 
 /// Reads one TOML table, remembering which keys were consumed so that anything left is a typo.
 class TableReader {

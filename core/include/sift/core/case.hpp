@@ -31,8 +31,4 @@ struct Case {
   std::string source_text;  // the TOML as read, echoed into run files
 };
 
-/// Largest particle diameter of the feed (m); smallest likewise.
-double largest_diameter(const Feed& feed);
-double smallest_diameter(const Feed& feed);
-
 }  // namespace sift::core

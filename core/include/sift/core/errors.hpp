@@ -1,6 +1,7 @@
 #pragma once
 // Errors that reach the user. An InputError is bad input (exit status 2): it names the field,
 // the offending value and what would have been allowed, so the user can fix the file or flag.
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -20,6 +21,16 @@ class InputError : public std::runtime_error {
  private:
   std::string field_, value_, allowed_;
 };
+
+namespace detail {
+/// A number as an InputError quotes it: 10 significant digits, enough to tell a value from its bound.
+inline std::string fmt_num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+}  // namespace detail
 
 /// A failure that is not the user's input (I/O, numerical breakdown): exit status 1.
 class RuntimeFailure : public std::runtime_error {

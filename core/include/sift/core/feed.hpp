@@ -1,5 +1,7 @@
 #pragma once
 // What goes onto the deck: size classes with mass fractions, at a mass rate, over a feed zone.
+#include <algorithm>
+#include <limits>
 #include <vector>
 
 namespace sift::core {
@@ -24,5 +26,19 @@ struct Feed {
     return d;
   }
 };
+
+/// Largest particle diameter of the feed (m); 0 without classes.
+inline double largest_diameter(const Feed& feed) {
+  double d = 0;
+  for (const auto& c : feed.classes) d = std::max(d, c.diameter);
+  return d;
+}
+
+/// Smallest particle diameter of the feed (m); infinity without classes.
+inline double smallest_diameter(const Feed& feed) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& c : feed.classes) d = std::min(d, c.diameter);
+  return d;
+}
 
 }  // namespace sift::core
