@@ -5,7 +5,10 @@ add_library(sift_io
   src/explore.cpp
   src/goal.cpp
   src/measured_csv.cpp
-  src/run_file.cpp
+  src/run_file_reader.cpp
+  src/run_file_schema.cpp
+  src/run_file_writer.cpp
+  src/run_file_xdmf.cpp
   src/study.cpp
 )
 target_include_directories(sift_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
