@@ -1,5 +1,5 @@
 #pragma once
-// What every accepted case must satisfy (core/src/case.cpp's ranges, in SI): sizes positive and finite, the
+// What every accepted case must satisfy (io/src/case.cpp's ranges, in SI): sizes positive and finite, the
 // feed a distribution on the deck, a time step the engine can take. Shared by the case, study, goal and
 // space harnesses (each of those loads cases).
 #include <cmath>

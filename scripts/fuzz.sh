@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Coverage-guided fuzzing of the input parsers (docs/testing.md, "Fuzzing"): configures and builds the
 # libFuzzer harnesses of fuzz/ with clang in their own build folder (CMake option SIFT_FUZZ; only core,
-# process_models and calibration are built, instrumented), then runs each harness for a fixed time from its
+# stats, io, process_models and calibration, instrumented), then runs each harness for a fixed time from its
 # seed corpus fuzz/corpus/<harness>/. Exits 1 when any harness finds a crash, a sanitizer report, a hang,
 # an out-of-memory or a broken invariant; the input that did it is kept in <build>/fuzz-findings/<harness>/
 # (reproduce: <build>/fuzz/<harness> <that file>). New corpus entries go to <build>/fuzz-corpus/<harness>/,

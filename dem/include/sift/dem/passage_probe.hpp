@@ -34,7 +34,7 @@
 // after its release, or (static deck) once at rest on it. Stopped and departed trials count as not
 // passed.
 //
-// Attempt statistics as the full simulation computes them (core/attempt_stats.hpp): each trial is one
+// Attempt statistics as the full simulation computes them (stats/attempt_stats.hpp): each trial is one
 // particle's history {attempts, passed}; a trial that left or was stopped is censored after its closed
 // attempts (an attempt still open when a limit stopped it is not counted: it might yet have passed).
 #include <cstdint>
