@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
+#include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
 
 namespace sift::core {
@@ -213,11 +213,7 @@ std::vector<const CaseKey*> sweepable_keys() {
 }
 
 std::string format_number(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
+  return detail::fmt_num(v);  // the InputError's own format ("inf" for infinity, as iostreams write it)
 }
 
 std::string format_range(const KeyRange& r, std::optional<double> hi_value) {

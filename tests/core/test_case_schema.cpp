@@ -15,6 +15,7 @@
 #include "sift/core/case.hpp"
 #include "sift/core/case_schema.hpp"
 #include "sift/core/errors.hpp"
+#include "sift/io/case.hpp"
 
 namespace {
 
