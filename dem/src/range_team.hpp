@@ -16,8 +16,10 @@ void run_ranges(int ranges, int team, F&& f) {
     for (int t = 0; t < ranges; ++t) f(t);
     return;
   }
-  // Dynamic: a thread that was descheduled picks up fewer ranges instead of holding back the others.
-#pragma omp parallel for num_threads(team) schedule(dynamic, 1)
+  // Static, round robin: thread t always runs the same ranges, whose spheres then stay in its core's
+  // cache from step to step (a dynamic schedule let ranges hop between cores: 6 % slower on the base case
+  // at 2 threads). A thread that stalls is the pacer's to handle, by a smaller team.
+#pragma omp parallel for num_threads(team) schedule(static, 1)
   for (int t = 0; t < ranges; ++t) f(t);
 }
 

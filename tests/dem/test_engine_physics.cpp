@@ -214,8 +214,8 @@ TEST(EnginePhysics, DeterministicForAGivenThreadCount) {
 }
 
 // The OS threads that run the slot ranges (the pacer's team, thread_pacer.hpp) are a performance choice
-// only: three ranges run on one, two (one thread takes two ranges, in whatever order the dynamic schedule
-// gives) or three threads, or on the pacer's changing choice, give bit for bit the same state.
+// only: three ranges run on one, two (one thread takes two of them) or three threads, or on the pacer's
+// changing choice, give bit for bit the same state.
 TEST(EnginePhysics, TeamOfThreadsChangesNoResult) {
   const auto three = pile_state(3, 0.3e-3, 12000, 16, 3);
   for (int team : {1, 2, 0}) {
