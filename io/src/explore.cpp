@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "sift/core/case_schema.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
 #include "sift/io/case.hpp"
@@ -245,16 +246,8 @@ ExploreSpace parse_space(const std::string& toml_text, const std::string& origin
         "designs = [...] or a grid: aperture_x_mm = [lo, hi], aperture_y_mm = [lo, hi], points = n");
   }
   if (s.grid) {
-    auto range = [&](const std::string& key) {
-      const std::string field = "candidates." + key;
-      const auto v = cr.numbers(key, 0, 1000, true);
-      if (v.size() != 2)
-        throw InputError(field, "(" + std::to_string(v.size()) + " values)",
-                         "[lo, hi] in mm, 0 < lo <= hi <= 1000");
-      if (v[0] > v[1])
-        throw InputError(field, "[" + fmt_num(v[0]) + ", " + fmt_num(v[1]) + "]", "[lo, hi] with lo <= hi");
-      return std::pair{v[0], v[1]};
-    };
+    // The grid's apertures hold what the case file's keys hold.
+    auto range = [&](const char* key) { return cr.bounds(key, case_key("deck", key).range); };
     const auto [xl, xh] = range("aperture_x_mm");
     const auto [yl, yh] = range("aperture_y_mm");
     const int n = static_cast<int>(*cr.integer("points", 2, 100, true));
@@ -279,10 +272,14 @@ ExploreSpace parse_space(const std::string& toml_text, const std::string& origin
       detail::TableReader dr(t, field);
       RawCandidate rc;
       rc.field = field;
-      rc.ax = from_mm(*dr.number("aperture_x_mm", 0, 1000, true, true));
-      rc.ay = from_mm(*dr.number("aperture_y_mm", 0, 1000, true, true));
-      if (auto b = dr.number("bar_x_mm", 0, 1000, false, true)) rc.bx = from_mm(*b);
-      if (auto b = dr.number("bar_y_mm", 0, 1000, false, true)) rc.by = from_mm(*b);
+      // A candidate's apertures and bars hold what the case file's keys hold.
+      auto deck_key = [&](const char* key, bool required) {
+        return dr.number(key, case_key("deck", key).range, required);
+      };
+      rc.ax = from_mm(*deck_key("aperture_x_mm", true));
+      rc.ay = from_mm(*deck_key("aperture_y_mm", true));
+      if (auto b = deck_key("bar_x_mm", false)) rc.bx = from_mm(*b);
+      if (auto b = deck_key("bar_y_mm", false)) rc.by = from_mm(*b);
       dr.reject_unknown();
       raw.push_back(rc);
     }

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <vector>
 
+#include "sift/core/case_schema.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
 #include "sift/io/case.hpp"
@@ -53,15 +54,17 @@ std::string mm(double m) {
   return fmt_num(to_mm(m));
 }
 
+// The goal's apertures and sizes hold what the case file's keys of the same quantity hold.
+const KeyRange& aperture_range() {
+  return case_key("deck", "aperture_x_mm").range;
+}
+const KeyRange& size_range() {
+  return case_key("feed", "diameters_mm").range;
+}
+
 ApertureRange read_range(detail::TableReader& r, const std::string& key) {
-  const std::string field = "constraints." + key;
-  const auto v = r.numbers(key, 0, 1000, true);
-  if (v.size() != 2)
-    throw InputError(field, "(" + std::to_string(v.size()) + " values)",
-                     "[lo, hi] in mm, 0 < lo <= hi <= 1000");
-  if (v[0] > v[1])
-    throw InputError(field, "[" + fmt_num(v[0]) + ", " + fmt_num(v[1]) + "]", "[lo, hi] with lo <= hi");
-  return {from_mm(v[0]), from_mm(v[1])};
+  const auto [lo, hi] = r.bounds(key, aperture_range());
+  return {from_mm(lo), from_mm(hi)};
 }
 
 // --- case text rewriting ---
@@ -142,7 +145,7 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
     for (const auto& k : recovery_keys)
       if (r.present(k))
         throw InputError("goal." + k, describe(*gt->get(k)), "only with target = \"recovery\"");
-    const double v = *r.number("d50_mm", 0, 1000, true, true);
+    const double v = *r.number("d50_mm", size_range(), true);
     const double lo = to_mm(classes.front().diameter), hi = to_mm(classes.back().diameter);
     if (!(v > lo && v < hi))
       throw InputError("goal.d50_mm", fmt_num(v),
@@ -154,7 +157,7 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
     g.target = GoalTarget::kRecovery;
     if (r.present("d50_mm"))
       throw InputError("goal.d50_mm", describe(*gt->get("d50_mm")), "only with target = \"d50\"");
-    const double cut = *r.number("cut_mm", 0, 1000, true, true);
+    const double cut = *r.number("cut_mm", size_range(), true);
     g.cut = from_mm(cut);
     g.undersize_classes = 0;
     while (g.undersize_classes < classes.size() && classes[g.undersize_classes].diameter < g.cut)
@@ -163,7 +166,7 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
       throw InputError("goal.cut_mm", fmt_num(cut),
                        "above the case's smallest class, " + mm(classes.front().diameter) +
                            " mm (the undersize is the classes below the cut)");
-    const double near = *r.number("near_size_mm", 0, 1000, true, true);
+    const double near = *r.number("near_size_mm", size_range(), true);
     std::string list;
     bool found = false;
     for (std::size_t k = 0; k < classes.size(); ++k) {
@@ -188,7 +191,7 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
   detail::TableReader c(ct, "constraints");
   const std::string keep = c.choice("keep_aperture", {"x", "y"}, "");
   g.keep_side = keep.empty() ? 0 : keep[0];
-  if (auto v = c.number("keep_aperture_mm", 0, 1000, false, true)) {
+  if (auto v = c.number("keep_aperture_mm", aperture_range(), false)) {
     if (!g.keep_side)
       throw InputError("constraints.keep_aperture_mm", fmt_num(*v),
                        "only with keep_aperture = \"x\" or \"y\"");
@@ -209,7 +212,8 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
       range = {g.keep_aperture, g.keep_aperture};
     } else {
       if (!c.present(key))
-        throw InputError("constraints." + key, "(missing)", "[lo, hi] in mm, 0 < lo <= hi <= 1000");
+        throw InputError("constraints." + key, "(missing)",
+                         "[lo, hi] in mm, each in " + format_range(aperture_range()) + ", lo <= hi");
       range = read_range(c, key);
     }
   }

@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 
+#include "sift/core/case_schema.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
 
@@ -52,28 +53,29 @@ enum class Scope { kRow, kDesign, kClass };
 struct ColumnSpec {
   const char* name;
   Scope scope;
-  double lo, hi;  // allowed range (design: a name, no range)
+  double lo, hi;  // allowed range (design: a name, no range), unless the case schema has the key
   bool lo_open;
+  const char* case_field = nullptr;  // the case file's key of the same quantity: its range is the rule
 };
 
 constexpr std::array<ColumnSpec, kColumnCount> kSpecs = {{
     {"design", Scope::kDesign, 0, 0, false},
-    {"aperture_x_mm", Scope::kDesign, 0, 1e5, true},
-    {"aperture_y_mm", Scope::kDesign, 0, 1e5, true},
-    {"bar_x_mm", Scope::kDesign, 0, 1e5, false},
-    {"bar_y_mm", Scope::kDesign, 0, 1e5, false},
-    {"length_mm", Scope::kDesign, 0, 1e5, true},
+    {"aperture_x_mm", Scope::kDesign, 0, 0, false, "deck.aperture_x_mm"},
+    {"aperture_y_mm", Scope::kDesign, 0, 0, false, "deck.aperture_y_mm"},
+    {"bar_x_mm", Scope::kDesign, 0, 0, false, "deck.bar_x_mm"},
+    {"bar_y_mm", Scope::kDesign, 0, 0, false, "deck.bar_y_mm"},
+    {"length_mm", Scope::kDesign, 0, 0, false, "deck.length_mm"},
     {"diameter_mm", Scope::kRow, 0, 1e4, true},
     {"segment", Scope::kRow, 1, 1e4, false},
     {"fed", Scope::kClass, 0, 1e15, false},
     {"passed", Scope::kRow, 0, 1e15, false},
-    {"width_mm", Scope::kDesign, 0, 1e5, true},
-    {"thickness_mm", Scope::kDesign, 0, 100, true},
-    {"incline_deg", Scope::kDesign, -45, 45, false},
-    {"amplitude_mm", Scope::kDesign, 0, 100, false},
-    {"frequency_hz", Scope::kDesign, 0, 1000, false},
-    {"vibration_angle_deg", Scope::kDesign, 0, 180, false},
-    {"feed_rate_kg_s", Scope::kDesign, 0, 1000, false},
+    {"width_mm", Scope::kDesign, 0, 0, false, "deck.width_mm"},
+    {"thickness_mm", Scope::kDesign, 0, 0, false, "deck.thickness_mm"},
+    {"incline_deg", Scope::kDesign, 0, 0, false, "deck.incline_deg"},
+    {"amplitude_mm", Scope::kDesign, 0, 0, false, "vibration.amplitude_mm"},
+    {"frequency_hz", Scope::kDesign, 0, 0, false, "vibration.frequency_hz"},
+    {"vibration_angle_deg", Scope::kDesign, 0, 0, false, "vibration.angle_deg"},
+    {"feed_rate_kg_s", Scope::kDesign, 0, 0, false, "feed.rate_kg_s"},
     {"zone_start_mm", Scope::kDesign, 0, 1e5, false},  // and inside the deck (checked with length_mm)
     {"zone_length_mm", Scope::kDesign, 0, 1e5, true},  // likewise
     {"mass_fraction", Scope::kClass, 0, 1, false},
@@ -114,14 +116,15 @@ std::string deg(double rad) {
   return fmt_unit(rad, &units::to_deg, &units::from_deg);
 }
 
-std::string fmt_g(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+/// A column's allowed values: those of the case file's key where there is one (one rule for both), else
+/// the column's own.
+KeyRange range_of(const ColumnSpec& s) {
+  if (s.case_field) return find_case_key(s.case_field)->range;
+  return {s.lo, s.hi, s.lo_open, false};
 }
 
-std::string range_of(const ColumnSpec& s) {
-  return std::string(s.lo_open ? "(" : "[") + fmt_g(s.lo) + ", " + fmt_g(s.hi) + "]";
+std::string range_text(const ColumnSpec& s) {
+  return format_range(range_of(s));
 }
 
 std::string all_columns() {
@@ -170,8 +173,9 @@ double number(const Where& w, int column, const std::string& text) {
   const auto* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, v);
   if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(v))
-    throw InputError(w.at(column), text.empty() ? "(empty)" : '"' + text + '"', "a number in " + range_of(s));
-  if ((s.lo_open ? v <= s.lo : v < s.lo) || v > s.hi) throw InputError(w.at(column), text, range_of(s));
+    throw InputError(w.at(column), text.empty() ? "(empty)" : '"' + text + '"',
+                     "a number in " + range_text(s));
+  if (!range_of(s).contains(v)) throw InputError(w.at(column), text, range_text(s));
   return v;
 }
 

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sift/core/case_schema.hpp"
@@ -119,6 +120,28 @@ class TableReader {
     auto s = node.value_exact<std::string>();
     if (!s) throw InputError(name_ + "." + key, describe(node), "a string");
     return s;
+  }
+
+  /// The same with a case key's range (core/case_schema.hpp): files that name a case quantity (an
+  /// exploration's candidate apertures) hold what a case file may hold. The bound must not be another key's.
+  std::optional<double> number(const std::string& key, const KeyRange& r, bool required) {
+    return number(key, r.lo, r.hi, required, r.lo_open, r.hi_open);
+  }
+  std::vector<double> numbers(const std::string& key, const KeyRange& r) {
+    return numbers(key, r.lo, r.hi, r.lo_open, r.hi_open);
+  }
+
+  /// `key = [lo, hi]`: two numbers in the range r, lo <= hi (an exploration's grid, an optimisation's
+  /// bounds on a design key), in the file's unit.
+  std::pair<double, double> bounds(const std::string& key, const KeyRange& r) {
+    const std::string field = name_ + "." + key;
+    const auto v = numbers(key, r);
+    if (v.size() != 2)
+      throw InputError(field, "(" + std::to_string(v.size()) + " values)",
+                       "[lo, hi], each in " + format_range(r) + ", lo <= hi");
+    if (v[0] > v[1])
+      throw InputError(field, "[" + fmt_num(v[0]) + ", " + fmt_num(v[1]) + "]", "[lo, hi] with lo <= hi");
+    return {v[0], v[1]};
   }
 
   std::vector<double> numbers(const std::string& key, double lo, double hi, bool lo_open,

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "sift/core/case_schema.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/io/measured_csv.hpp"
 
@@ -220,12 +221,18 @@ TEST(MeasuredCsv, BadOptionalValuesNameLineColumnValueAndRange) {
                                          {"zone_length_mm", "0", "(0, 100000]"},
                                          {"mass_fraction", "1.5", "[0, 1]"},
                                          {"leaving", "0", "(0, 1e+15]"},
-                                         {"dispersion", "0.5", "[1, 1e+06]"}}) {
+                                         {"dispersion", "0.5", "[1, 1000000]"}}) {
     const auto e = error_of(head + "," + c.column + "\n" + row + c.value + "\n");
     EXPECT_EQ(e.field(), "lab.csv:2:" + c.column + " (column 11)") << c.column;
     EXPECT_EQ(e.value(), c.value == "abc" || c.value == "nan" ? '"' + c.value + '"' : c.value) << c.column;
     EXPECT_EQ(e.allowed(), c.allowed) << c.column;
   }
+  // A design column holds what the case file's key of the same name may hold (one range for both,
+  // core/case_schema.hpp): an aperture of 2 m is refused here as in a case file.
+  const auto big = error_of(kHeader + "sq,2000,3.5,3.0,3.0,600,2.0,,100,10\n");
+  EXPECT_EQ(big.field(), "lab.csv:2:aperture_x_mm (column 2)");
+  EXPECT_EQ(big.allowed(), sift::core::format_range(sift::core::case_key("deck", "aperture_x_mm").range));
+  EXPECT_EQ(big.allowed(), "(0, 1000]");
   // The feed zone lies on the deck, the absent one of start and length at its default (50 mm).
   auto e = error_of(head + ",zone_start_mm\n" + row + "580\n");
   EXPECT_EQ(e.field(), "lab.csv:2:zone_start_mm (column 11)");
