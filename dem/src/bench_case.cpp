@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 
+#include "sift/core/random.hpp"
 #include "sift/core/units.hpp"
 #include "sift/dem/engine.hpp"
 #include "sift/dem/impact.hpp"
@@ -65,7 +66,9 @@ BenchResult run_bench(const BenchOptions& o, bool progress) {
   Engine e(cfg, deck);
   static constexpr double kDiameters[6] = {1.5e-3, 2.0e-3, 2.5e-3, 3.0e-3, 4.0e-3, 5.0e-3};
   std::mt19937_64 rng(1234);
-  std::uniform_real_distribution<double> jitter(-2e-4, 2e-4);
+  // Uniform in [-0.2, 0.2) mm from core/random.hpp: the same bed on every standard library (a
+  // std::uniform_real_distribution is drawn each library's own way).
+  auto jitter = [](std::mt19937_64& g) { return -2e-4 + 4e-4 * core::uniform01(g); };
   std::int64_t id = 0;
   for (int k = 0; k < nz && id < o.particles; ++k)
     for (int j = 0; j < ny && id < o.particles; ++j)
