@@ -30,7 +30,11 @@ inline void check_design(const core::ScreenDesign& d, const std::string& where) 
   require(std::isfinite(open) && open > 0 && open <= 1, where + ": open area outside (0, 1]");
 }
 
-inline void check_case(const core::Case& c, const std::string& where = "case") {
+/// `steady_within_run`: a case file's steady window starts before its end time; a run file's need not (a
+/// short window of a case, `sift simulate --end-time` before its steady_from_s, is a valid run analysed
+/// with --steady-from: docs/run-file.md), so the run-file harness checks only that it is finite and >= 0.
+inline void check_case(const core::Case& c, const std::string& where = "case",
+                       bool steady_within_run = true) {
   const auto& d = c.design;
   check_design(d, where);
   require(d.bar_x > 0 && d.bar_y > 0, where + ": a case's bars must be > 0");
@@ -71,7 +75,8 @@ inline void check_case(const core::Case& c, const std::string& where = "case") {
 
   const auto& r = c.run;
   require(finite_positive(r.end_time_s), where + ": end time not > 0");
-  require(std::isfinite(r.steady_from_s) && r.steady_from_s >= 0 && r.steady_from_s < r.end_time_s,
+  require(std::isfinite(r.steady_from_s) && r.steady_from_s >= 0 &&
+              (!steady_within_run || r.steady_from_s < r.end_time_s),
           where + ": steady window outside [0, end_time)");
   require(finite_positive(r.snapshot_every_s) && finite_positive(r.checkpoint_every_s),
           where + ": snapshot or checkpoint interval not > 0");

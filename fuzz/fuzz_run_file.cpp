@@ -307,7 +307,7 @@ void apply_edits(const std::string& path, const std::uint8_t* data, std::size_t 
 }
 
 void check(const core::RunData& r) {
-  fuzz::check_case(r.config, "run config");
+  fuzz::check_case(r.config, "run config", /*steady_within_run=*/false);
   require(std::isfinite(r.end_time_s) && r.end_time_s >= 0, "end time not finite >= 0");
   require(std::isnan(r.mass_balance_error_kg)
               ? r.summary.empty()
