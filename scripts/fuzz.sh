@@ -11,6 +11,9 @@
 # Environment: SIFT_FUZZ_SECONDS   seconds per harness (default 30)
 #              SIFT_FUZZ_BUILD_DIR build folder (default build-fuzz)
 #              SIFT_JOBS           build parallelism (default: the number of cores)
+#              SIFT_FUZZ_SEED      libFuzzer's -seed (default: none, a new random sequence each run; the
+#                                  test command's smoke run fixes it, so that a run of the same code
+#                                  retraces the same inputs)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -47,7 +50,13 @@ for h in "${harnesses[@]}"; do
   echo "fuzz: $h for ${seconds} s"
   rc=0
   # The harness's scratch files (its folder of cases, the run file it edits) live under TMPDIR.
-  TMPDIR="$scratch" "$build/fuzz/$h" -max_total_time="$seconds" -timeout=2 -rss_limit_mb=2048 \
+  # A space file of a 96 x 96 grid loads 9,216 rewritten cases (each checked by loading it): 22 s under the
+  # fuzz build's instrumentation (measured). Slow, not hung: that harness gets 40 s an input.
+  timeout=2
+  [[ $h == fuzz_space ]] && timeout=40
+  seed_flag=()
+  [[ -n "${SIFT_FUZZ_SEED:-}" ]] && seed_flag=(-seed="$SIFT_FUZZ_SEED")
+  TMPDIR="$scratch" "$build/fuzz/$h" "${seed_flag[@]}" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$findings/" "$corpus" "fuzz/corpus/$h" > "$log" 2>&1 || rc=$?
   after=$(find "$findings" -type f | wc -l)
   # libFuzzer's last status line: "#N DONE cov: C ft: F corp: ... exec/s: E rss: R".

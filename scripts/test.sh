@@ -90,7 +90,10 @@ fi
 # seed corpus. A finding (crash, sanitizer report, hang, broken contract) fails the stage; scripts/fuzz.sh
 # keeps the input in build-fuzz/fuzz-findings/. 20 s each is a smoke run that catches a parser change
 # breaking the contract near the seeds; long campaigns are run by hand (scripts/fuzz.sh, default 30 s).
+# A fixed libFuzzer seed: the same code retraces the same inputs, so the stage fails for a change in the
+# code, not for a lucky draw (the hand-run campaigns draw new ones).
 if [[ "${SIFT_WITH_FUZZ:-1}" == "1" ]]; then
-  SIFT_FUZZ_SECONDS=${SIFT_CI_FUZZ_SECONDS:-20} SIFT_JOBS=$jobs scripts/fuzz.sh
+  SIFT_FUZZ_SEED=${SIFT_FUZZ_SEED:-1} SIFT_FUZZ_SECONDS=${SIFT_CI_FUZZ_SECONDS:-20} SIFT_JOBS=$jobs \
+    scripts/fuzz.sh
   stage_done "fuzz harnesses"
 fi

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -288,6 +289,7 @@ ExploreSpace parse_space(const std::string& toml_text, const std::string& origin
   if (raw.size() > 10000)
     throw InputError("[candidates]", std::to_string(raw.size()) + " designs", "at most 10000 candidates");
 
+  std::multimap<double, std::size_t> by_aperture_x;  // the candidates so far by a_x (m): index
   for (std::size_t k = 0; k < raw.size(); ++k) {
     const auto& rc = raw[k];
     ExploreCandidate cand;
@@ -295,12 +297,17 @@ ExploreSpace parse_space(const std::string& toml_text, const std::string& origin
     cand.bars_given = rc.bx && rc.by;
     cand.design = explore_design(s, rc.ax, rc.ay, rc.bx, rc.by);
     if (!s.base.design.name.empty()) cand.design.name = s.base.design.name + "-" + cand.name;
-    for (const auto& other : s.candidates) {
+    // A design listed twice (within a relative 1e-9): only the earlier candidates of about the same a_x
+    // are compared (by_aperture_x), not all of them: a grid of 100 x 100 points would otherwise make 5e7
+    // comparisons.
+    auto same = [](double p, double q) {
+      return std::abs(p - q) <= 1e-9 * std::max(std::abs(p), std::abs(q));
+    };
+    const auto& b = cand.design;
+    for (auto it = by_aperture_x.lower_bound(b.aperture_x * (1 - 2e-9));
+         it != by_aperture_x.end() && it->first <= b.aperture_x * (1 + 2e-9); ++it) {
+      const ExploreCandidate& other = s.candidates[it->second];
       const auto& a = other.design;
-      const auto& b = cand.design;
-      auto same = [](double p, double q) {
-        return std::abs(p - q) <= 1e-9 * std::max(std::abs(p), std::abs(q));
-      };
       if (same(a.aperture_x, b.aperture_x) && same(a.aperture_y, b.aperture_y) && same(a.bar_x, b.bar_x) &&
           same(a.bar_y, b.bar_y))
         throw InputError(rc.field, design_text(rc.ax, rc.ay),
@@ -328,6 +335,7 @@ ExploreSpace parse_space(const std::string& toml_text, const std::string& origin
                            fmt_num(to_mm(cand.design.width)) + " mm)",
                        std::string("a design the case accepts: ") + e.what());
     }
+    by_aperture_x.emplace(cand.design.aperture_x, s.candidates.size());
     s.candidates.push_back(std::move(cand));
   }
   return s;

@@ -330,6 +330,11 @@ TEST_F(Explore, BadSpaceFilesExitWithTwoNamingTheField) {
           "[candidates]\ndesigns = [{aperture_x_mm = 3.5, aperture_y_mm = 7}, {aperture_x_mm = 3.5, "
           "aperture_y_mm = 7}]\n",
       "candidates.designs[1]");
+  // A repeat within a relative 1e-9, with another design between the two.
+  bad(head + goal +
+          "[candidates]\ndesigns = [{aperture_x_mm = 3.5, aperture_y_mm = 7}, {aperture_x_mm = 4, "
+          "aperture_y_mm = 7}, {aperture_x_mm = 3.5000000001, aperture_y_mm = 7}]\n",
+      "candidates.designs[2]");
   bad(head + goal + "[candidates]\ndesigns = [{aperture_x_mm = -1, aperture_y_mm = 7}]\n",
       "candidates.designs[0].aperture_x_mm");
   bad(head + goal + "[candidates]\ndesigns = [{aperture_x_mm = 3.5, aperture_y_mm = 50}]\n",
