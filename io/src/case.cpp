@@ -251,11 +251,7 @@ Case parse_case(const std::string& toml_text, const std::string& origin) {
 }
 
 Case load_case(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("case file", path, "a readable TOML file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_case(ss.str(), path);
+  return parse_case(detail::read_toml_file(path, "case file"), path);
 }
 
 }  // namespace sift::core

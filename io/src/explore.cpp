@@ -342,11 +342,7 @@ ExploreSpace parse_space(const std::string& toml_text, const std::string& origin
 }
 
 ExploreSpace load_space(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("space file", path, "a readable TOML file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_space(ss.str(), path, fs::path(path).parent_path().string());
+  return parse_space(detail::read_toml_file(path, "space file"), path, fs::path(path).parent_path().string());
 }
 
 }  // namespace sift::core

@@ -20,22 +20,10 @@
 namespace sift::core {
 namespace {
 
+using detail::describe;
 using detail::fmt_num;
 using units::from_mm;
 using units::to_mm;
-
-std::string describe(const toml::node& node) {
-  if (node.is_table()) return "(a table)";
-  if (node.is_array()) return "(an array)";
-  std::ostringstream os;
-  node.visit([&](auto&& v) {
-    if constexpr (toml::is_string<decltype(v)>)
-      os << '"' << v.get() << '"';
-    else if constexpr (toml::is_value<decltype(v)>)
-      os << v.get();
-  });
-  return os.str();
-}
 
 const toml::table* section(const toml::table& root, const std::string& name) {
   const auto* node = root.get(name);
@@ -243,11 +231,8 @@ Goal parse_goal(const std::string& toml_text, const std::string& origin, const s
 }
 
 Goal load_goal(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("goal file", path, "a readable TOML file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_goal(ss.str(), path, std::filesystem::path(path).parent_path().string());
+  return parse_goal(detail::read_toml_file(path, "goal file"), path,
+                    std::filesystem::path(path).parent_path().string());
 }
 
 std::string case_text_with_design(const std::string& case_text, const ScreenDesign& design,

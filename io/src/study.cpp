@@ -72,11 +72,8 @@ Study parse_study(const std::string& toml_text, const std::string& origin, const
 }
 
 Study load_study(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("study file", path, "a readable TOML file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_study(ss.str(), path, std::filesystem::path(path).parent_path().string());
+  return parse_study(detail::read_toml_file(path, "study file"), path,
+                     std::filesystem::path(path).parent_path().string());
 }
 
 }  // namespace sift::core

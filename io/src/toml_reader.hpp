@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <optional>
 #include <set>
@@ -16,6 +17,29 @@
 #include "sift/core/errors.hpp"
 
 namespace sift::core::detail {
+
+/// A TOML value as an InputError quotes it: strings in quotes, tables and arrays named.
+inline std::string describe(const toml::node& node) {
+  if (node.is_table()) return "(a table)";
+  if (node.is_array()) return "(an array)";
+  std::ostringstream os;
+  node.visit([&](auto&& v) {
+    if constexpr (toml::is_string<decltype(v)>)
+      os << '"' << v.get() << '"';
+    else if constexpr (toml::is_value<decltype(v)>)
+      os << v.get();
+  });
+  return os.str();
+}
+
+/// The text of a TOML file (case, study, goal, space: `what` names it in the error).
+inline std::string read_toml_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(what, path, "a readable TOML file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 /// Reads one TOML table, remembering which keys were consumed so that anything left is a typo.
 class TableReader {
@@ -193,18 +217,6 @@ class TableReader {
     return format_range(as_range(lo, hi, lo_open, hi_open));
   }
   static std::string describe_node(const toml::node& node) { return describe(node); }
-  static std::string describe(const toml::node& node) {
-    std::ostringstream os;
-    if (node.is_table()) return "(a table)";
-    if (node.is_array()) return "(an array)";
-    node.visit([&](auto&& v) {
-      if constexpr (toml::is_string<decltype(v)>)
-        os << '"' << v.get() << '"';
-      else if constexpr (toml::is_value<decltype(v)>)
-        os << v.get();
-    });
-    return os.str();
-  }
   const toml::table* table_;
   std::string name_;
   std::set<std::string> used_;
