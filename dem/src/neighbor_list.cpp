@@ -193,19 +193,27 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
     std::vector<std::uint32_t>& out = parts_[static_cast<std::size_t>(t)];
     out.clear();
     std::vector<AxisCell> ax, ay, az;
+    // Local copies of the arrays: the compiler cannot know that the output does not alias them, and
+    // would reload each pointer per candidate.
+    const double* __restrict radius = p.radius.data();
+    const std::uint64_t* __restrict id = p.id.data();
+    const Vec3* __restrict x = p.x.data();
+    const std::uint32_t* __restrict start = cell_start_.data();
     const std::size_t lo = n * t / parts, hi = n * (t + 1) / parts;
+    std::size_t k = 0;  // entries written to out, which is kept at least one cell's members longer
     for (std::size_t i = lo; i < hi; ++i) {
       const int c = cell_[i];
       const int cx = c % g.n[0], cz = (c / g.n[0]) % g.n[2], cy = c / (g.n[0] * g.n[2]);
-      const double ri = p.radius[i];
-      const std::uint64_t idi = p.id[i];
-      const bool ghost_i = i >= owned;
+      const double ri = radius[i];
+      const std::uint64_t idi = id[i];
+      // A ghost row takes no ghost partner: slots at or beyond `limit` are skipped.
+      const std::uint32_t limit = static_cast<std::uint32_t>(i >= owned ? owned : n);
       const double reach = 2.0 * ri + skin;
       axis_cells(0, cx, reach, ax);
       axis_cells(1, cy, reach, ay);
       axis_cells(2, cz, reach, az);
-      const std::size_t first = out.size();
-      const Vec3 xi = p.x[i];
+      const std::size_t first = k;
+      const Vec3 xi = x[i];
       for (const AxisCell& b : ay)
         for (const AxisCell& a : az) {
           const double gap2 = b.gap * b.gap + a.gap * a.gap;
@@ -213,19 +221,31 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
           for (const AxisCell& e : ax) {
             if (gap2 + e.gap * e.gap >= reach * reach) continue;  // no point of that cell is in reach
             const int cell = (b.m * g.n[2] + a.m) * g.n[0] + e.m;
-            for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
+            const std::uint32_t s0 = start[cell], s1 = start[cell + 1];
+            if (out.size() < k + (s1 - s0))
+              out.resize(std::max<std::size_t>(2 * out.size(), k + (s1 - s0) + 64));
+            std::uint32_t* __restrict dst = out.data();
+            // Without branches: which candidate is kept is as good as random, and a mispredicted branch
+            // costs more than the store.
+            for (std::uint32_t s = s0; s < s1; ++s) {
               const std::uint32_t j = members[s];
-              const double rj = p.radius[j];
-              if (rj > ri || (rj == ri && p.id[j] >= idi)) continue;  // listed under j, or i itself
-              if (ghost_i && j >= owned) continue;                    // two ghosts: another part's pair
+              const double rj = radius[j];
+              // The smaller sphere, of two equal ones the smaller id (else listed under j, or i itself);
+              // & rather than && and ||, which the compiler would make branches of.
+              const unsigned below = static_cast<unsigned>(rj < ri) |
+                                     (static_cast<unsigned>(rj == ri) & static_cast<unsigned>(id[j] < idi));
               const double cut = ri + rj + skin;
-              if (norm2(box.wrap(xi - p.x[j])) < cut * cut) out.push_back(j);
+              const unsigned near = static_cast<unsigned>(norm2(box.wrap(xi - x[j])) < cut * cut);
+              dst[k] = j;
+              k += below & near & static_cast<unsigned>(j < limit);
             }
           }
         }
-      std::sort(out.begin() + first, out.end());                 // ascending j: history lookup by bisection
-      offsets_[i + 1] = static_cast<std::uint32_t>(out.size());  // within the part; shifted below
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(first),
+                out.begin() + static_cast<std::ptrdiff_t>(k));  // ascending j: history lookup by bisection
+      offsets_[i + 1] = static_cast<std::uint32_t>(k);          // within the part; shifted below
     }
+    out.resize(k);
   }
   std::size_t total = 0;
   for (int t = 0; t < parts; ++t) {
