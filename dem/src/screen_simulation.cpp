@@ -318,14 +318,32 @@ void ScreenSimulation::record_outflow() {
   const Vec3 vdeck = engine_.deck_velocity();
   const double t = engine_.time();
   tracker_.reserve(counters_.next_id);  // no state is added from the threads
+  // How far a sphere's lowest point can have risen above the deck in the last step: its own speed and
+  // the deck's, doubled (and 1e-12 m added) for rounding. A sphere in an attempt was within the gap at
+  // the last look (or the attempt would have ended), so it is within the gap plus this now: the spheres
+  // passed over below are none that the tracker watches, passed or oversize.
+  const DeckMotion& motion = engine_.config().motion;
+  const double rise =
+      2.0 * (engine_.max_speed() + motion.amplitude * motion.omega()) * engine_.config().time_step + 1e-12;
   const int ranges = engine_.config().threads;
   thread_buf_.resize(static_cast<std::size_t>(ranges));
   run_ranges(ranges, engine_.team_threads(), [&](int range) {
     ThreadBuffers& buf = thread_buf_[static_cast<std::size_t>(range)];
     buf.attempts.clear();
     buf.leaving.clear();
-    const std::size_t lo = engine_.slot_range_begin(range), hi = engine_.slot_range_begin(range + 1);
-    for (std::size_t i = lo; i < hi; ++i) {
+    const std::size_t lo = engine_.slot_range_begin(range),
+                      hi = std::min(engine_.slot_range_begin(range + 1), engine_.owned_count());
+    // Most of a bed is above every attempt's gap and on the deck: nothing below can change for it. They
+    // are passed over first in a loop of their own, on local copies of what it reads (the loop below
+    // writes through pointers the compiler would have to assume alias them).
+    const Vec3* __restrict px = p.x.data();
+    const double* __restrict radius = p.radius.data();
+    const double above = 1.0 + tracker_.gap(1.0), floor_z = shift.z + rise, end_y = shift.y + deck_.length();
+    buf.near.clear();
+    for (std::size_t i = lo; i < hi; ++i)
+      if (px[i].z <= floor_z + above * radius[i] || px[i].y > end_y)
+        buf.near.push_back(static_cast<std::uint32_t>(i));
+    for (const std::uint32_t i : buf.near) {
       if (!engine_.alive(i)) continue;
       const Vec3 x = p.x[i] - shift;
       const double r = p.radius[i];

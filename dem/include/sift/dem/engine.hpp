@@ -140,6 +140,8 @@ class Engine {
   Vec3 deck_displacement() const { return config_.motion.displacement(time_); }
   Vec3 deck_velocity() const { return config_.motion.velocity(time_); }
   std::size_t neighbor_builds() const { return list_.builds(); }
+  /// Top speed of any sphere in the last step's drift (m/s): none moved more than max_speed() * dt in it.
+  double max_speed() const { return max_speed_; }
   /// How often the pruned pair list was made (see EngineConfig::prune_interval).
   std::int64_t prunings() const { return prunings_; }
   std::size_t neighbor_pairs() const { return list_.pairs(); }

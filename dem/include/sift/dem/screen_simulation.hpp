@@ -104,6 +104,7 @@ class ScreenSimulation {
   struct ThreadBuffers {  // what one slot range of record_outflow() found
     std::vector<core::AttemptEvent> attempts;
     std::vector<Leaving> leaving;
+    std::vector<std::uint32_t> near;  // slots near enough to the deck to be looked at
   };
   std::vector<ThreadBuffers> thread_buf_;
   std::int64_t resumed_step_ = -1;
