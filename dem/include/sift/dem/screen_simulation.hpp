@@ -107,8 +107,8 @@ class ScreenSimulation {
     std::vector<std::uint32_t> near;  // slots near enough to the deck to be looked at
   };
   std::vector<ThreadBuffers> thread_buf_;
-  std::int64_t resumed_step_ = -1;
-  std::int64_t particle_steps_ = 0;  // the step a resumed run restarted from (its checkpoint exists)
+  std::int64_t resumed_step_ = -1;   // the step a resumed run restarted from (its checkpoint exists)
+  std::int64_t particle_steps_ = 0;  // this part's live spheres summed over its steps
 };
 
 /// Feed batches are released at this interval (s): frequent enough to look continuous to the bed,
