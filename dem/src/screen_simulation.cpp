@@ -338,10 +338,10 @@ void ScreenSimulation::record_outflow() {
     // writes through pointers the compiler would have to assume alias them).
     const Vec3* __restrict px = p.x.data();
     const double* __restrict radius = p.radius.data();
-    const double above = 1.0 + tracker_.gap(1.0), floor_z = shift.z + rise, end_y = shift.y + deck_.length();
+    const double floor_z = shift.z + rise, end_y = shift.y + deck_.length();  // end_y: fate()'s oversize
     buf.near.clear();
     for (std::size_t i = lo; i < hi; ++i)
-      if (px[i].z <= floor_z + above * radius[i] || px[i].y > end_y)
+      if (px[i].z - radius[i] <= floor_z + tracker_.gap(radius[i]) || px[i].y > end_y)
         buf.near.push_back(static_cast<std::uint32_t>(i));
     for (const std::uint32_t i : buf.near) {
       if (!engine_.alive(i)) continue;
