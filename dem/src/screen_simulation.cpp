@@ -339,10 +339,17 @@ void ScreenSimulation::record_outflow() {
     const Vec3* __restrict px = p.x.data();
     const double* __restrict radius = p.radius.data();
     const double floor_z = shift.z + rise, end_y = shift.y + deck_.length();  // end_y: fate()'s oversize
-    buf.near.clear();
-    for (std::size_t i = lo; i < hi; ++i)
-      if (px[i].z - radius[i] <= floor_z + tracker_.gap(radius[i]) || px[i].y > end_y)
-        buf.near.push_back(static_cast<std::uint32_t>(i));
+    // Without branches (which sphere is near is a coin toss in a thin bed): every slot is written and the
+    // end advanced by 0 or 1.
+    buf.near.resize(hi - lo + 1);
+    std::uint32_t* __restrict out = buf.near.data();
+    std::size_t k = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      out[k] = static_cast<std::uint32_t>(i);
+      k += static_cast<std::size_t>((px[i].z - radius[i] <= floor_z + tracker_.gap(radius[i])) |
+                                    (px[i].y > end_y));
+    }
+    buf.near.resize(k);
     for (const std::uint32_t i : buf.near) {
       if (!engine_.alive(i)) continue;
       const Vec3 x = p.x[i] - shift;
