@@ -12,8 +12,22 @@ std::int64_t DeckPass<D>::run(DeckScratch& s, std::size_t lo, std::size_t hi) co
   s.deepest.clear();
   DeckTouch touch[kMaxDeckTouches];
   ContactBatch& b = s.batch;
-  for (std::size_t i = lo; i < hi; ++i) {
-    if (dead[i]) continue;
+  // First the slots that can have deck contacts (live, within the deck's reach or holding a history to
+  // end), found without branches: in a thin bed which sphere is near the deck is a coin toss, and the
+  // mispredicted branches of a test per sphere cost more than the contacts.
+  std::size_t k = 0;
+  {  // (the restrict pointers' scope: the loop below writes deck_touches)
+    s.near.resize(hi - lo + 1);
+    std::uint32_t* __restrict cand = s.near.data();
+    const std::uint8_t* __restrict touched = particles.deck_touches.data();
+    for (std::size_t i = lo; i < hi; ++i) {
+      cand[k] = static_cast<std::uint32_t>(i);
+      k += static_cast<std::size_t>((dead[i] == 0) &
+                                    (deck.within_reach(x[i] - deck_shift, radius[i]) | (touched[i] != 0)));
+    }
+  }
+  for (std::size_t q = 0; q < k; ++q) {
+    const std::size_t i = s.near[q];
     const double ri = radius[i];
     const int nt = deck.touches(x[i] - deck_shift, ri, touch);
     if (nt == 0 && particles.deck_touches[i] == 0) continue;  // off the deck: leave its history alone

@@ -3,6 +3,7 @@
 // particle-deck contacts, resolved in the deck's own moving frame by the same SIMD contact kernel as the
 // pairs. docs/architecture.md, "The step loop".
 #include <cstdint>
+#include <vector>
 
 #include "contact_batch.hpp"
 #include "overlap_watch.hpp"
@@ -15,7 +16,8 @@ struct DeckScratch {
   std::uint32_t sphere[ContactBatch::kCapacity];        // per lane: the sphere
   TangentialHistory* history[ContactBatch::kCapacity];  // and its history slot (null: no slot left)
   ContactBatch batch;
-  OverlapWatch deepest;  // of this pass, beyond the blow-up limit
+  OverlapWatch deepest;             // of this pass, beyond the blow-up limit
+  std::vector<std::uint32_t> near;  // the slots the deck can reach or that hold a deck history
 };
 
 /// The deck contacts of the live spheres in slots [lo, hi): every touching deck feature keeps its own

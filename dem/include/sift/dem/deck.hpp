@@ -13,6 +13,7 @@ namespace sift::dem {
 
 /// No deck at all (free particles, pair tests).
 struct NoDeck {
+  bool within_reach(const Vec3&, double) const { return false; }
   int touches(const Vec3&, double, DeckTouch*) const { return 0; }
   std::int64_t hole_at(double, double) const { return -1; }
 };

@@ -27,6 +27,8 @@ inline constexpr std::int64_t kFirstHoleFeature = 16;
 
 /// An infinite plane z = 0, solid below (the bench floor and the `sift contact` wall).
 struct FlatDeck {
+  /// Whether a sphere here can touch the deck at all (false: touches() finds nothing).
+  bool within_reach(const Vec3& centre, double radius) const { return centre.z < radius; }
   int touches(const Vec3& centre, double radius, DeckTouch* out) const {
     const double overlap = radius - centre.z;
     if (overlap <= 0.0) return 0;

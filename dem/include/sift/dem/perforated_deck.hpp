@@ -30,11 +30,15 @@ class PerforatedDeck {
   /// bar of positive width closes the plate). A centre behind the back wall (y < 0) sees the plate as if
   /// it went on into the wall; one past the discharge end (y > L) sees only the discharge edge.
   int touches(const Vec3& centre, double radius, DeckTouch* out) const {
-    // Most of a bed is higher than one radius above the top face: no feature can touch it there (every
-    // plate point has z <= 0, the back wall needs y < R, the discharge edge y > L). Decided inline, as
-    // the deck pass asks for every sphere at every step.
-    if (centre.z >= radius && centre.y >= radius && centre.y <= length_) return 0;
-    return touches_near(centre, radius, out);
+    return within_reach(centre, radius) ? touches_near(centre, radius, out) : 0;
+  }
+
+  /// Whether a sphere here can touch the deck at all (false: touches() finds nothing). Most of a bed is
+  /// higher than one radius above the top face, where nothing can touch it (every plate point has z <= 0,
+  /// the back wall needs y < R, the discharge edge y > L). Without branches (| of the three tests): the
+  /// deck pass asks it for every sphere at every step, and in a thin bed the answer is a coin toss.
+  bool within_reach(const Vec3& centre, double radius) const {
+    return (centre.z < radius) | (centre.y < radius) | (centre.y > length_);
   }
 
   /// Index of the hole whose column contains (x, y) (x in [0, width)), or -1 over solid plate or off
