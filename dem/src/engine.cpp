@@ -91,7 +91,7 @@ void Engine::rebuild() {
   new_of_old_.assign(n, NeighborList::kRemoved);
   for (std::size_t k = 0; k < live; ++k) new_of_old_[order_[k]] = static_cast<std::uint32_t>(k);
   order_.resize(live);  // dead slots were sorted last: drop them
-  particles_.permute(order_);
+  particles_.permute(order_, permute_scratch_);
   owned_ = live;
   dead_.assign(live, 0);
   dead_count_ = 0;
@@ -102,7 +102,8 @@ void Engine::rebuild() {
   set_ranges();
   set_heaviest();
   // Ghost slots per thread: the j outside the thread's range that its pairs reach.
-  for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
+  run_ranges(threads_, team_,
+             [&](int t) { scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1)); });
   dirty_ = false;
   pruned_valid_ = false;  // entries are numbered anew
 }
@@ -126,7 +127,7 @@ void Engine::rebuild_decomposed(bool carry_list) {
   pending_.clear();
   slabs_->migrate(particles_, id_pairs_);
   list_.spatial_order(particles_, {}, config_.box, config_.skin, order_);
-  particles_.permute(order_);
+  particles_.permute(order_, permute_scratch_);
   owned_ = particles_.size();
   slabs_->mirror(particles_, config_.skin);
   dead_.assign(owned_, 0);
@@ -135,7 +136,8 @@ void Engine::rebuild_decomposed(bool carry_list) {
   list_.restore_pairs_by_id(id_pairs_, particles_.id);
   set_ranges();
   set_heaviest();
-  for (int t = 0; t < threads_; ++t) scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1));
+  run_ranges(threads_, team_,
+             [&](int t) { scratch_[t].pair.find_ghosts(list_, range_begin(t), range_begin(t + 1)); });
   dirty_ = false;
   pruned_valid_ = false;
 }

@@ -227,8 +227,9 @@ class Engine {
   std::vector<ThreadScratch> scratch_;
   std::vector<RangeOut> range_out_;
   std::vector<std::uint32_t> order_, new_of_old_;
-  std::vector<std::size_t> ranges_;  // threads_ + 1 slot bounds of the force pass (set_ranges)
-  std::size_t owned_ = 0;            // slots from here on are ghosts
+  std::vector<std::byte> permute_scratch_;  // Particles::permute's, kept from rebuild to rebuild
+  std::vector<std::size_t> ranges_;         // threads_ + 1 slot bounds of the force pass (set_ranges)
+  std::size_t owned_ = 0;                   // slots from here on are ghosts
   SlabDecomposition* slabs_ = nullptr;
   std::vector<IdPair> id_pairs_;       // scratch: histories carried through a decomposed rebuild
   std::vector<ParticleInit> pending_;  // added to a decomposed engine, joining at the next rebuild

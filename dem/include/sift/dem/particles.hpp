@@ -4,9 +4,12 @@
 // compacted (removals) only between steps, by the engine; `id` is the particle's name for the whole run.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <numbers>
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "sift/core/vec3.hpp"
@@ -112,13 +115,26 @@ struct Particles {
   }
 
   /// Applies a permutation: new slot k takes old slot order[k].
-  /// Slots beyond order.size() are dropped.
-  void permute(std::span<const std::uint32_t> order) {
+  /// Slots beyond order.size() are dropped. `scratch` is working memory the caller keeps: a screen
+  /// reorders every ~100 steps, and a fresh copy of each array each time cost the allocation and the
+  /// page faults of its first touch (~1.5 % of a base-case step).
+  void permute(std::span<const std::uint32_t> order, std::vector<std::byte>& scratch) {
     for_each_array([&](auto& a) {
-      auto copy = a;
+      using T = typename std::decay_t<decltype(a)>::value_type;
+      static_assert(std::is_trivially_copyable_v<T>, "arrays are reordered as bytes");
+      const std::size_t bytes = a.size() * sizeof(T);
+      if (scratch.size() < bytes) scratch.resize(bytes);
+      if (bytes > 0) std::memcpy(scratch.data(), a.data(), bytes);
       a.resize(order.size());
-      for (std::size_t k = 0; k < order.size(); ++k) a[k] = copy[order[k]];
+      // Element by element through memcpy: the bytes carry no alignment (Load is 64-byte aligned).
+      const std::byte* from = scratch.data();
+      for (std::size_t k = 0; k < order.size(); ++k)
+        std::memcpy(static_cast<void*>(&a[k]), from + std::size_t{order[k]} * sizeof(T), sizeof(T));
     });
+  }
+  void permute(std::span<const std::uint32_t> order) {
+    std::vector<std::byte> scratch;
+    permute(order, scratch);
   }
 
   /// Removes the slots flagged in `remove` (keeping the order of the rest).
