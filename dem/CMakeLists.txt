@@ -19,6 +19,10 @@ target_link_libraries(sift_dem PUBLIC sift_core sift_io sift_stats)
 # The contact kernel's square roots vectorise only when they need not set errno (nothing reads it);
 # public, because the kernel is inline and vectorises wherever it is compiled (bench/, tests/).
 target_compile_options(sift_dem PUBLIC -fno-math-errno)
+# The kick-drift's floor() (the periodic wrap) vectorises only where it may not trap (nothing enables
+# floating-point traps: no <cfenv> anywhere). On this one file: the results stay bit for bit those of
+# before, while given to all of dem it let the compiler vectorise other loops with other roundings.
+set_source_files_properties(src/engine.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 if(SIFT_OPENMP)
   target_link_libraries(sift_dem PUBLIC OpenMP::OpenMP_CXX)
 endif()

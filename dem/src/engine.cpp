@@ -1,6 +1,7 @@
 #include "sift/dem/engine.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -182,20 +183,94 @@ void Engine::set_ranges() {
 
 namespace {
 // One sphere's kick by h with its contact load and gravity: velocity, spin, and the capped rolling moment.
-// The step's fused pass and synchronize() both use it.
-inline void kick_sphere(Vec3& v, Vec3& w, const Load& l, double inv_mass, double inv_inertia, const Vec3& g,
-                        double h) {
-  v += h * (l.force * inv_mass + g);
-  w += (h * inv_inertia) * l.torque;
-  apply_rolling_moment(w, l.rolling, inv_inertia, h);
+// The step's fused pass and synchronize() both use it. By value (no address taken), so that the fused
+// pass's locals stay registers in its SIMD lanes.
+struct Kicked {
+  Vec3 v, w;
+};
+// A Vec3 read by component: GCC's vectoriser takes three double loads, where a whole-struct copy stops it.
+inline Vec3 read(const Vec3& a) {
+  return {a.x, a.y, a.z};
+}
+// And written so (the same access path as read(): the vectoriser then sees that a load's read and its
+// clearing are the same memory).
+inline void write(Vec3& a, const Vec3& b) {
+  a.x = b.x;
+  a.y = b.y;
+  a.z = b.z;
+}
+inline Kicked kicked(Vec3 v, Vec3 w, Vec3 force, Vec3 torque, double rolling, double inv_mass,
+                     double inv_inertia, const Vec3& g, double h) {
+  v += h * (force * inv_mass + g);
+  w += (h * inv_inertia) * torque;
+  return {v, rolled_spin(w, rolling, inv_inertia, h)};
+}
+}  // namespace
+
+namespace {
+// What one range of the fused kick-drift found: a sphere beyond the list's skin, a non-finite state, and
+// the top squared speed (m^2/s^2).
+struct DriftOut {
+  int stale = 0, broken = 0;
+  double max_v2 = 0;
+};
+
+// The fused kick-drift of slots [lo, hi) (Engine::advance). The arrays are restrict parameters, which GCC
+// honours (as locals of a lambda they left the loop needing run-time alias tests), and the loop has no
+// branch, so it runs in SIMD lanes. kAllBuilt: every slot has a build position, and the list's
+// displacement test is spelt out inline; else it is asked per slot (the list-less and ghost cases).
+template <bool kAllBuilt>
+DriftOut kick_drift(std::size_t lo, std::size_t hi, double kick, double dt, Vec3 g, Periodicity box,
+                    Vec3* __restrict x, Vec3* __restrict v, Vec3* __restrict w, Load* __restrict load,
+                    const double* __restrict inv_mass, const double* __restrict inv_inertia,
+                    const std::uint8_t* __restrict dead, const Vec3* __restrict xb,
+                    const NeighborList& list) {
+  const double too_far2 = list.half_skin_squared();
+  int st = 0, bad = 0;
+  // The top squared speed as the largest bit pattern: for doubles >= 0 the patterns order as the values
+  // do, and an integer max vectorises where a floating one (NaN rules) does not. A NaN is caught by `bad`
+  // before the top speed is used. (No `omp simd`: it turned the loop's Vec3 locals into per-lane arrays
+  // in memory, which GCC then would not vectorise.)
+  std::uint64_t mv = 0;
+  // A dead sphere has no velocity, spin or load, and is kicked by 0.
+  for (std::size_t i = lo; i < hi; ++i) {
+    const bool live = dead[i] == 0;
+    const double h = live ? kick : 0.0;
+    Load& l = load[i];
+    const Kicked k = kicked(read(v[i]), read(w[i]), read(l.force), read(l.torque), l.rolling, inv_mass[i],
+                            inv_inertia[i], g, h);
+    write(v[i], k.v);
+    write(w[i], k.w);
+    write(l.force, {});  // consumed: the force pass adds into cleared loads
+    write(l.torque, {});
+    l.rolling = 0.0;
+    const Vec3 xi = box.wrapped(read(x[i]) + dt * k.v);
+    write(x[i], xi);
+    bool moved = false;
+    if constexpr (kAllBuilt)
+      moved = norm2(box.wrap(xi - read(xb[i]))) > too_far2;
+    else
+      moved = list.moved_too_far(i, xi, box);
+    st |= (live & moved) ? 1 : 0;
+    const double v2 = norm2(k.v);
+    // Non-finite (NaN or infinite) velocity or spin; the position follows the velocity.
+    bad |= (v2 + norm2(k.w) <= std::numeric_limits<double>::max()) ? 0 : 1;
+    mv = std::max(mv, std::bit_cast<std::uint64_t>(v2));
+  }
+  return {st, bad, std::bit_cast<double>(mv)};
 }
 }  // namespace
 
 void Engine::kick(std::size_t lo, std::size_t hi, double h) {
   auto& p = particles_;
   for (std::size_t i = lo; i < hi; ++i)
-    if (!dead_[i])
-      kick_sphere(p.v[i], p.w[i], p.load[i], p.inv_mass[i], p.inv_inertia[i], config_.gravity, h);
+    if (!dead_[i]) {
+      const Load& l = p.load[i];
+      const Kicked k = kicked(p.v[i], p.w[i], l.force, l.torque, l.rolling, p.inv_mass[i], p.inv_inertia[i],
+                              config_.gravity, h);
+      p.v[i] = k.v;
+      p.w[i] = k.w;
+    }
 }
 
 void Engine::step() {
@@ -229,38 +304,16 @@ void Engine::advance() {
   // Each range's flags and top speed in its own slot, combined after (in any order: or and max).
   auto drift = [&](int t) {
     const std::size_t lo = even_begin(t), hi = even_begin(t + 1);
-    const Vec3 g = config_.gravity;
-    const Periodicity box = config_.box;
-    Vec3* __restrict x = particles_.x.data();
-    Vec3* __restrict v = particles_.v.data();
-    Vec3* __restrict w = particles_.w.data();
-    Load* __restrict load = particles_.load.data();
-    const double* __restrict inv_mass = particles_.inv_mass.data();
-    const double* __restrict inv_inertia = particles_.inv_inertia.data();
-    const std::uint8_t* __restrict dead = dead_.data();
-    int st = 0, bad = 0;
-    double mv = 0;
-    // Without branches: a dead sphere has no velocity, spin or load, and is kicked by 0.
-#pragma omp simd reduction(| : st, bad) reduction(max : mv)
-    for (std::size_t i = lo; i < hi; ++i) {
-      const bool live = dead[i] == 0;
-      const double h = live ? first : 0.0;
-      Load& l = load[i];
-      Vec3 vi = v[i], wi = w[i];
-      kick_sphere(vi, wi, l, inv_mass[i], inv_inertia[i], g, h);
-      v[i] = vi;
-      w[i] = wi;
-      l.clear();  // consumed: the force pass adds into cleared loads
-      Vec3 xi = x[i] + dt * vi;
-      box.wrap_position(xi);
-      x[i] = xi;
-      st |= (live && list_.moved_too_far(i, xi, box)) ? 1 : 0;
-      const double v2 = norm2(vi);
-      // Non-finite (NaN or infinite) velocity or spin; the position follows the velocity.
-      bad |= (v2 + norm2(wi) <= std::numeric_limits<double>::max()) ? 0 : 1;
-      mv = std::max(mv, v2);
-    }
-    range_out_[static_cast<std::size_t>(t)] = {st, bad, mv, {}};
+    const std::span<const Vec3> built = list_.build_positions();
+    auto& p = particles_;
+    const auto o = built.size() >= hi
+                       ? kick_drift<true>(lo, hi, first, dt, config_.gravity, config_.box, p.x.data(),
+                                          p.v.data(), p.w.data(), p.load.data(), p.inv_mass.data(),
+                                          p.inv_inertia.data(), dead_.data(), built.data(), list_)
+                       : kick_drift<false>(lo, hi, first, dt, config_.gravity, config_.box, p.x.data(),
+                                           p.v.data(), p.w.data(), p.load.data(), p.inv_mass.data(),
+                                           p.inv_inertia.data(), dead_.data(), built.data(), list_);
+    range_out_[static_cast<std::size_t>(t)] = {o.stale, o.broken, o.max_v2, {}};
   };
   run_ranges(threads_, team_, drift);
   int stale = 0, broken = 0;

@@ -408,8 +408,12 @@ void ScreenSimulation::record_outflow() {
     }
   });
   leaving_.clear();
-  for (const ThreadBuffers& buf : thread_buf_) {
+  // Every range's ended attempts first, then every range's passes and discharges: the rows come in the
+  // same order for any cut of the ranges (taken range by range, a pass would come before the next
+  // range's attempts, and the tables' order, so sums over their rows, would depend on the thread count).
+  for (const ThreadBuffers& buf : thread_buf_)
     attempts_buf_.insert(attempts_buf_.end(), buf.attempts.begin(), buf.attempts.end());
+  for (const ThreadBuffers& buf : thread_buf_) {
     for (const Leaving& l : buf.leaving) {
       const std::uint64_t id = p.id[l.slot];
       const std::int32_t cls = p.size_class[l.slot];

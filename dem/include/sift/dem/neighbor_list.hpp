@@ -18,27 +18,30 @@ namespace sift::dem {
 struct Periodicity {
   double x = 0, y = 0;
 
-  /// Minimum image of a separation.
+  /// Minimum image of a separation. Selects rather than branches (the kick-drift runs it in SIMD lanes):
+  /// along a direction that is not periodic the length is 0 and both shifts are by 0.
   Vec3 wrap(Vec3 d) const {
-    if (x > 0) {
-      if (d.x > 0.5 * x)
-        d.x -= x;
-      else if (d.x < -0.5 * x)
-        d.x += x;
-    }
-    if (y > 0) {
-      if (d.y > 0.5 * y)
-        d.y -= y;
-      else if (d.y < -0.5 * y)
-        d.y += y;
-    }
+    d.x = image(d.x, x);
+    d.y = image(d.y, y);
     return d;
   }
-  /// Brings a position into the primary cell [0, x) x [0, y) along the periodic directions.
-  void wrap_position(Vec3& p) const {
-    // Tested first: a step moves a sphere far less than a period, so it is nearly always inside.
-    if (x > 0 && (p.x < 0 || p.x >= x)) p.x -= x * std::floor(p.x / x);
-    if (y > 0 && (p.y < 0 || p.y >= y)) p.y -= y * std::floor(p.y / y);
+  /// Brings a position into the primary cell [0, x) x [0, y) along the periodic directions, without
+  /// branches as wrap() (the quotient is taken by a period of 1 where there is none, and not used).
+  void wrap_position(Vec3& p) const { p = wrapped(p); }
+  Vec3 wrapped(Vec3 p) const {
+    p.x = into_cell(p.x, x);
+    p.y = into_cell(p.y, y);
+    return p;
+  }
+
+ private:
+  static double image(double d, double period) {
+    const double up = d + period, down = d - period;
+    return d > 0.5 * period ? down : (d < -0.5 * period ? up : d);
+  }
+  static double into_cell(double c, double period) {
+    const double inside = c - period * std::floor(c / (period > 0 ? period : 1.0));
+    return (period > 0) & ((c < 0) | (c >= period)) ? inside : c;
   }
 };
 
@@ -80,8 +83,12 @@ class NeighborList {
 
   /// Whether slot i, now at x, has moved more than half the skin since the build.
   bool moved_too_far(std::size_t i, const Vec3& x, const Periodicity& box) const {
-    return i >= x_build_.size() || norm2(box.wrap(x - x_build_[i])) > 0.25 * skin_ * skin_;
+    return i >= x_build_.size() || norm2(box.wrap(x - x_build_[i])) > half_skin_squared();
   }
+  /// The same test spelt out for a loop over slots: each slot's position at the build, and the bound on
+  /// the squared displacement.
+  std::span<const Vec3> build_positions() const { return x_build_; }
+  double half_skin_squared() const { return 0.25 * skin_ * skin_; }
 
   std::size_t pairs() const { return neighbor_.size(); }
   std::span<const std::uint32_t> offsets() const { return offsets_; }
