@@ -308,46 +308,6 @@ void ScreenSimulation::feed_batch() {
   }
 }
 
-// The bookkeeping's work in a range is a test per slot and, for the ~third of a thin bed near the deck,
-// the tracker's observation, ~12 times as costly (one-thread profile of the base case): a thin bed's
-// slots near the discharge end are near the deck far more often than the feed end's, so an even cut of
-// the slots leaves one thread with 1.7-2.7x the other's work. The cut follows last step's near slots,
-// which a step changes little; after a rebuild (slots renumbered) it falls back to the even cut for a step.
-// Which slots a range holds changes no result (record_outflow).
-void ScreenSimulation::set_outflow_ranges() {
-  const int ranges = engine_.config().threads;
-  const std::size_t owned = engine_.owned_count();
-  outflow_ranges_.resize(static_cast<std::size_t>(ranges) + 1);
-  const bool same_slots = engine_.neighbor_builds() == outflow_builds_ &&
-                          thread_buf_.size() == static_cast<std::size_t>(ranges) &&
-                          outflow_ranges_.back() == owned;
-  outflow_builds_ = engine_.neighbor_builds();
-  for (int t = 0; t <= ranges; ++t) outflow_ranges_[static_cast<std::size_t>(t)] = engine_.even_slot_begin(t);
-  if (!same_slots || ranges == 1) return;
-  constexpr std::size_t kNearCost = 12;  // relative to the test every slot gets
-  std::size_t near_total = 0;
-  for (const ThreadBuffers& b : thread_buf_) near_total += b.near.size();
-  const std::size_t total = owned + kNearCost * near_total;
-  // Walk the last step's near slots in slot order (range order). Before slot p the cost is
-  // p + kNearCost * (near slots below p); cut t goes where it first reaches t / ranges of the total.
-  auto target = [&](int t) { return total * static_cast<std::size_t>(t) / static_cast<std::size_t>(ranges); };
-  auto cut_at = [&](int t, std::size_t lo, std::size_t hi, std::size_t below) {
-    const std::size_t want = target(t), near_cost = kNearCost * below;
-    return std::clamp(want > near_cost ? want - near_cost : 0, lo, hi);
-  };
-  int t = 1;
-  std::size_t below = 0, plain_from = 0;  // near slots passed; the first slot after the last of them
-  for (const ThreadBuffers& b : thread_buf_)
-    for (const std::uint32_t s : b.near) {
-      for (; t < ranges && s + kNearCost * below >= target(t); ++t)
-        outflow_ranges_[static_cast<std::size_t>(t)] = cut_at(t, plain_from, s, below);
-      ++below;
-      plain_from = s + 1;
-    }
-  for (; t < ranges; ++t) outflow_ranges_[static_cast<std::size_t>(t)] = cut_at(t, plain_from, owned, below);
-  outflow_ranges_.back() = owned;
-}
-
 // After each step: spheres below the plate have passed, spheres beyond the discharge end are oversize,
 // all others are observed by the attempt tracker. The per-sphere work runs on the engine's slot ranges
 // and team of threads (the tracker's states are per id, so they do not meet); the attempts that end and
@@ -366,14 +326,13 @@ void ScreenSimulation::record_outflow() {
   const double rise =
       2.0 * (engine_.max_speed() + motion.amplitude * motion.omega()) * engine_.config().time_step + 1e-12;
   const int ranges = engine_.config().threads;
-  set_outflow_ranges();
   thread_buf_.resize(static_cast<std::size_t>(ranges));
   run_ranges(ranges, engine_.team_threads(), [&](int range) {
     ThreadBuffers& buf = thread_buf_[static_cast<std::size_t>(range)];
     buf.attempts.clear();
     buf.leaving.clear();
-    const std::size_t lo = outflow_ranges_[static_cast<std::size_t>(range)],
-                      hi = outflow_ranges_[static_cast<std::size_t>(range) + 1];
+    const std::size_t lo = engine_.slot_range_begin(range),
+                      hi = std::min(engine_.slot_range_begin(range + 1), engine_.owned_count());
     // Most of a bed is above every attempt's gap and on the deck: nothing below can change for it. They
     // are passed over first in a loop of their own, on local copies of what it reads (the loop below
     // writes through pointers the compiler would have to assume alias them).

@@ -145,10 +145,12 @@ class Engine {
   /// How often the pruned pair list was made (see EngineConfig::prune_interval).
   std::int64_t prunings() const { return prunings_; }
   std::size_t neighbor_pairs() const { return list_.pairs(); }
-  /// Thread t's own slots cut evenly, [even_slot_begin(t), even_slot_begin(t + 1)), as the kick-drift
-  /// uses them: per-sphere work run on the engine's threads (a screen's bookkeeping) balances on these,
-  /// not on the force pass's ranges, which give the spheres with few contacts (a thin bed's) to few threads.
-  std::size_t even_slot_begin(int t) const { return even_begin(t); }
+  /// Thread t's slots in the force pass, [slot_range_begin(t), slot_range_begin(t + 1)): balanced at each
+  /// rebuild by each sphere's contacts and list entries. Per-sphere work run on the engine's threads
+  /// (a screen's bookkeeping) runs best on the same ranges: each thread then reads what its own core's
+  /// cache holds from the force pass. (Ranges cut for the bookkeeping's own balance were better balanced
+  /// and measured ~4 % slower at 2 threads, docs/performance.md.)
+  std::size_t slot_range_begin(int t) const { return range_begin(t); }
   /// OS threads running the ranges in the last step (the pacer's choice, EngineConfig::team_threads), and
   /// how many steps ran on all config().threads of them.
   int team_threads() const { return team_; }

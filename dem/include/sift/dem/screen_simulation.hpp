@@ -107,11 +107,6 @@ class ScreenSimulation {
     std::vector<std::uint32_t> near;  // slots near enough to the deck to be looked at
   };
   std::vector<ThreadBuffers> thread_buf_;
-  // record_outflow()'s slot ranges: cut where the last step's work (a pass over every slot, far more per
-  // slot near the deck) splits evenly, as long as the slots are those of the last step (no rebuild since).
-  std::vector<std::size_t> outflow_ranges_;
-  std::size_t outflow_builds_ = static_cast<std::size_t>(-1);  // neighbour builds when they were cut
-  void set_outflow_ranges();
   std::int64_t resumed_step_ = -1;   // the step a resumed run restarted from (its checkpoint exists)
   std::int64_t particle_steps_ = 0;  // this part's live spheres summed over its steps
 };
