@@ -182,12 +182,6 @@ void Engine::set_ranges() {
 }
 
 namespace {
-// One sphere's kick by h with its contact load and gravity: velocity, spin, and the capped rolling moment.
-// The step's fused pass and synchronize() both use it. By value (no address taken), so that the fused
-// pass's locals stay registers in its SIMD lanes.
-struct Kicked {
-  Vec3 v, w;
-};
 // A Vec3 read by component: GCC's vectoriser takes three double loads, where a whole-struct copy stops it.
 inline Vec3 read(const Vec3& a) {
   return {a.x, a.y, a.z};
@@ -199,15 +193,19 @@ inline void write(Vec3& a, const Vec3& b) {
   a.y = b.y;
   a.z = b.z;
 }
+// One sphere's kick by h with its contact load and gravity: velocity, spin, and the capped rolling moment.
+// The step's fused pass and synchronize() both use it. By value (no address taken), so that the fused
+// pass's locals stay registers in its SIMD lanes.
+struct Kicked {
+  Vec3 v, w;
+};
 inline Kicked kicked(Vec3 v, Vec3 w, Vec3 force, Vec3 torque, double rolling, double inv_mass,
                      double inv_inertia, const Vec3& g, double h) {
   v += h * (force * inv_mass + g);
   w += (h * inv_inertia) * torque;
   return {v, rolled_spin(w, rolling, inv_inertia, h)};
 }
-}  // namespace
 
-namespace {
 // What one range of the fused kick-drift found: a sphere beyond the list's skin, a non-finite state, and
 // the top squared speed (m^2/s^2).
 struct DriftOut {

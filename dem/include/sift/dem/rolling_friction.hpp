@@ -21,20 +21,17 @@ inline double rolling_moment_per_radius(const RollingFrictionParams& p, double n
   return p.rolling_friction * normal_force;
 }
 
-/// Applies a rolling moment M (N m) over a time h to the spin w of a sphere with inverse inertia inv_i.
+/// The spin w of a sphere with inverse inertia inv_i after a rolling moment M (N m) over a time h.
 /// Without branches: whether a sphere has contacts (M > 0) changes from sphere to sphere at random, and
-/// a mispredicted branch costs more than the square root and the division it would spare.
-/// By value, for loops over spheres in SIMD lanes: the division is made whatever the spin (by 1
-/// without one), so that there is no branch; the selected value is the same.
+/// a mispredicted branch costs more than the square root and the division it would spare; the division
+/// is made whatever the spin (by 1 without one) and the value selected. By value, so that a loop over
+/// spheres keeps its locals in SIMD registers.
 inline Vec3 rolled_spin(Vec3 w, double moment, double inv_inertia, double h) {
   const double spin = norm(w);
   const double drop = std::min(moment * inv_inertia * h, spin);
   const bool spinning = spin > 0.0;
   const double ratio = (spin - drop) / (spinning ? spin : 1.0);
   return w * (spinning ? ratio : 1.0);
-}
-inline void apply_rolling_moment(Vec3& w, double moment, double inv_inertia, double h) {
-  w = rolled_spin(w, moment, inv_inertia, h);
 }
 
 }  // namespace sift::dem
