@@ -271,20 +271,20 @@ void Engine::kick(std::size_t lo, std::size_t hi, double h) {
     }
 }
 
-void Engine::step() {
+void Engine::step(const RangeTask& after_forces) {
   // The pacer picks the team of OS threads that run the slot ranges from the step times (a performance
   // choice only: the results are those of threads_ ranges whatever it picks).
   team_ = pacer_.team();
   if (!pacer_.adaptive()) {  // one thread, or a fixed team: nothing to time
-    advance();
+    advance(after_forces);
     return;
   }
   const auto start = std::chrono::steady_clock::now();
-  advance();
+  advance(after_forces);
   pacer_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
-void Engine::advance() {
+void Engine::advance(const RangeTask& after_forces) {
   bool rebuild_now = dirty_ || (!config_.skip_pairs && list_.offsets().empty());
   if (slabs_) rebuild_now = slabs_->transport().any(rebuild_now);  // a rebuild is collective
   if (rebuild_now) rebuild();
@@ -335,7 +335,7 @@ void Engine::advance() {
   max_speed_ = std::sqrt(max_v2);
   drift_since_prune_ += max_speed_ * dt + 4e-15;
   if (rebuild_now) rebuild();
-  compute_forces();
+  compute_forces(after_forces);
 }
 
 void Engine::synchronize() {
@@ -345,12 +345,12 @@ void Engine::synchronize() {
   synced_ = true;
 }
 
-void Engine::compute_forces() {
-  std::visit([&](const auto& d) { compute_forces_with(d); }, deck_);
+void Engine::compute_forces(const RangeTask& after_forces) {
+  std::visit([&](const auto& d) { compute_forces_with(d, after_forces); }, deck_);
 }
 
 template <class D>
-void Engine::compute_forces_with(const D& deck) {
+void Engine::compute_forces_with(const D& deck, const RangeTask& after_forces) {
   // The pruned list holds the pairs closer than R_i + R_j + inner_skin_ when it was made; a pair left out
   // cannot touch before the two spheres have moved inner_skin_ between them, so it serves until some
   // sphere may have moved half of that (less a relative 1e-9, for rounding). The inner skin is chosen at
@@ -365,8 +365,9 @@ void Engine::compute_forces_with(const D& deck) {
   const double inner_skin = inner_skin_;
   const double prune_skin = prune ? inner_skin : -1.0;
   run_ranges(threads_, team_, [&](int t) {
-    range_out_[static_cast<std::size_t>(t)].counts =
-        force_pass(scratch_[t], range_begin(t), range_begin(t + 1), deck, prune_skin);
+    const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
+    range_out_[static_cast<std::size_t>(t)].counts = force_pass(scratch_[t], lo, hi, deck, prune_skin);
+    if (after_forces) after_forces(t, std::min(lo, owned_), std::min(hi, owned_));
   });
   std::int64_t pair_contacts = 0, deck_contacts = 0;
   for (const RangeOut& o : range_out_) {

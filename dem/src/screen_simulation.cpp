@@ -309,15 +309,20 @@ void ScreenSimulation::feed_batch() {
 }
 
 // After each step: spheres below the plate have passed, spheres beyond the discharge end are oversize,
-// all others are observed by the attempt tracker. The per-sphere work runs on the engine's slot ranges
-// and team of threads (the tracker's states are per id, so they do not meet); the attempts that end and
-// the spheres that leave are then taken in range order, which is slot order for any thread count.
-void ScreenSimulation::record_outflow() {
+// all others are observed by the attempt tracker. The per-sphere work (observe_range) runs on the
+// engine's slot ranges inside the step's force pass (Engine::step's RangeTask; the tracker's states are
+// per id, so the ranges do not meet); the attempts that end and the spheres that leave are then taken
+// in range order (take_outflow), which is slot order for any thread count.
+void ScreenSimulation::prepare_outflow() {
+  tracker_.reserve(counters_.next_id);  // no state is added from the threads
+  thread_buf_.resize(static_cast<std::size_t>(engine_.config().threads));
+}
+
+void ScreenSimulation::observe_range(int range, std::size_t lo, std::size_t hi) {
   const auto& p = engine_.particles();
   const Vec3 shift = engine_.deck_displacement();
   const Vec3 vdeck = engine_.deck_velocity();
   const double t = engine_.time();
-  tracker_.reserve(counters_.next_id);  // no state is added from the threads
   // How far a sphere's lowest point can have risen above the deck in the last step: its own speed and
   // the deck's, doubled (and 1e-12 m added) for rounding. A sphere in an attempt was within the gap at
   // the last look (or the attempt would have ended), so it is within the gap plus this now: the spheres
@@ -325,47 +330,46 @@ void ScreenSimulation::record_outflow() {
   const DeckMotion& motion = engine_.config().motion;
   const double rise =
       2.0 * (engine_.max_speed() + motion.amplitude * motion.omega()) * engine_.config().time_step + 1e-12;
-  const int ranges = engine_.config().threads;
-  thread_buf_.resize(static_cast<std::size_t>(ranges));
-  run_ranges(ranges, engine_.team_threads(), [&](int range) {
-    ThreadBuffers& buf = thread_buf_[static_cast<std::size_t>(range)];
-    buf.attempts.clear();
-    buf.leaving.clear();
-    const std::size_t lo = engine_.slot_range_begin(range),
-                      hi = std::min(engine_.slot_range_begin(range + 1), engine_.owned_count());
-    // Most of a bed is above every attempt's gap and on the deck: nothing below can change for it. They
-    // are passed over first in a loop of their own, on local copies of what it reads (the loop below
-    // writes through pointers the compiler would have to assume alias them).
-    const Vec3* __restrict px = p.x.data();
-    const double* __restrict radius = p.radius.data();
-    const double floor_z = shift.z + rise, end_y = shift.y + deck_.length();  // end_y: fate()'s oversize
-    // Without branches (which sphere is near is a coin toss in a thin bed): every slot is written and the
-    // end advanced by 0 or 1.
-    buf.near.resize(hi - lo + 1);
-    std::uint32_t* __restrict out = buf.near.data();
-    std::size_t k = 0;
-    for (std::size_t i = lo; i < hi; ++i) {
-      out[k] = static_cast<std::uint32_t>(i);
-      k += static_cast<std::size_t>((px[i].z - radius[i] <= floor_z + tracker_.gap(radius[i])) |
-                                    (px[i].y > end_y));
+  ThreadBuffers& buf = thread_buf_[static_cast<std::size_t>(range)];
+  buf.attempts.clear();
+  buf.leaving.clear();
+  // Most of a bed is above every attempt's gap and on the deck: nothing below can change for it. They
+  // are passed over first in a loop of their own, on local copies of what it reads (the loop below
+  // writes through pointers the compiler would have to assume alias them).
+  const Vec3* __restrict px = p.x.data();
+  const double* __restrict radius = p.radius.data();
+  const double floor_z = shift.z + rise, end_y = shift.y + deck_.length();  // end_y: fate()'s oversize
+  // Without branches (which sphere is near is a coin toss in a thin bed): every slot is written and the
+  // end advanced by 0 or 1.
+  buf.near.resize(hi - lo + 1);
+  std::uint32_t* __restrict out = buf.near.data();
+  std::size_t k = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    out[k] = static_cast<std::uint32_t>(i);
+    k += static_cast<std::size_t>((px[i].z - radius[i] <= floor_z + tracker_.gap(radius[i])) |
+                                  (px[i].y > end_y));
+  }
+  buf.near.resize(k);
+  for (const std::uint32_t i : buf.near) {
+    if (!engine_.alive(i)) continue;
+    const Vec3 x = p.x[i] - shift;
+    const double r = p.radius[i];
+    const PerforatedDeck::Fate fate = deck_.fate(x, r);
+    if (fate == PerforatedDeck::Fate::kPassed) {
+      buf.leaving.push_back({i, core::OutflowKind::kUndersize, x.y});
+    } else if (fate == PerforatedDeck::Fate::kOversize) {
+      buf.leaving.push_back({i, core::OutflowKind::kOversize, x.y});
+    } else if (tracker_.watches(p.id[i], x.z - r)) {
+      const bool near_deck = x.z - r <= tracker_.gap(r);  // within the attempt gap of the top plane
+      const std::int64_t hole = near_deck ? deck_.hole_at(x.x, x.y) : -1;
+      tracker_.observe(t, p.id[i], p.size_class[i], x, p.v[i] - vdeck, r, hole, buf.attempts);
     }
-    buf.near.resize(k);
-    for (const std::uint32_t i : buf.near) {
-      if (!engine_.alive(i)) continue;
-      const Vec3 x = p.x[i] - shift;
-      const double r = p.radius[i];
-      const PerforatedDeck::Fate fate = deck_.fate(x, r);
-      if (fate == PerforatedDeck::Fate::kPassed) {
-        buf.leaving.push_back({i, core::OutflowKind::kUndersize, x.y});
-      } else if (fate == PerforatedDeck::Fate::kOversize) {
-        buf.leaving.push_back({i, core::OutflowKind::kOversize, x.y});
-      } else if (tracker_.watches(p.id[i], x.z - r)) {
-        const bool near_deck = x.z - r <= tracker_.gap(r);  // within the attempt gap of the top plane
-        const std::int64_t hole = near_deck ? deck_.hole_at(x.x, x.y) : -1;
-        tracker_.observe(t, p.id[i], p.size_class[i], x, p.v[i] - vdeck, r, hole, buf.attempts);
-      }
-    }
-  });
+  }
+}
+
+void ScreenSimulation::take_outflow() {
+  const auto& p = engine_.particles();
+  const double t = engine_.time();
   leaving_.clear();
   // Every range's ended attempts first, then every range's passes and discharges: the rows come in the
   // same order for any cut of the ranges (taken range by range, a pass would come before the next
@@ -539,6 +543,9 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
     if (progress && root())
       progress({engine_.time(), end_time, static_cast<std::size_t>(on_deck), passed, over, fed});
   };
+  const RangeTask observe = [this](int range, std::size_t lo, std::size_t hi) {
+    observe_range(range, lo, hi);
+  };
   while (engine_.step_count() < end_step) {
     const std::int64_t s = engine_.step_count();
     // The checkpoint comes first in a step, so that a run resumed from it repeats the rest of the step.
@@ -547,8 +554,14 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
     if (s % feed_every == 0 && root()) feed_batch();
     if (s % snap_every == 0) write_snapshot(out);
     particle_steps_ += static_cast<std::int64_t>(engine_.live_count());
+    prepare_outflow();
     try {
-      engine_.step();
+      // A decomposed run looks after the step instead: the tracker states of the spheres that changed
+      // part in the step's rebuild must be handed over first.
+      if (slabs_)
+        engine_.step();
+      else
+        engine_.step(observe);
     } catch (const BlowUp& e) {
       double checkpoint_s = -1;
       std::int64_t checkpoint_step = 0;
@@ -559,8 +572,14 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
                                   : out ? " No checkpoint was written before it."
                                         : " The run file keeps its last checkpoint."));
     }
-    hand_over_attempts();
-    record_outflow();
+    if (slabs_) {
+      hand_over_attempts();
+      run_ranges(engine_.config().threads, engine_.team_threads(), [&](int range) {
+        observe_range(range, std::min(engine_.slot_range_begin(range), engine_.owned_count()),
+                      std::min(engine_.slot_range_begin(range + 1), engine_.owned_count()));
+      });
+    }
+    take_outflow();
     if (engine_.step_count() % report_every == 0) report();
   }
   if (engine_.step_count() != resumed_step_) checkpoint(out);  // extensible later with --resume --end-time

@@ -13,6 +13,7 @@
 // the deck pass (dem/src/deck_pass.hpp), both resolving contacts in SIMD batches with the one kernel of
 // contact_law.hpp.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "sift/dem/blow_up.hpp"
@@ -64,6 +65,15 @@ struct StepCounts {
   std::int64_t deck_contacts = 0;  // touching (sphere, deck feature) couples
 };
 
+/// Per-sphere work of the caller's that runs inside a step's force pass (a screen's bookkeeping):
+/// f(range, lo, hi) is called once for every slot range, on the thread that has just computed the forces
+/// of the range's own slots [lo, hi), before the next range's. Positions, velocities (half a step
+/// behind), time and max_speed() are the step's; the loads are not complete yet (the ghost shares come
+/// after the pass), so f must not read them. f may write only range-private memory (no sphere, no
+/// engine call that changes it) and must not throw. Running there, rather than in a parallel pass of its
+/// own after the step, saves a fork and join per step and finds the range's spheres in the core's cache.
+using RangeTask = std::function<void(int range, std::size_t lo, std::size_t hi)>;
+
 class Engine {
  public:
   Engine(const EngineConfig& config, Deck deck);
@@ -92,8 +102,9 @@ class Engine {
   /// Advances by one time step. Afterwards velocities lag half a step behind the positions (leapfrog
   /// form of velocity Verlet) until synchronize(); positions, loads and counts are current. Throws
   /// BlowUp (blow_up.hpp) at a non-finite state or at an overlap beyond kBlowUpOverlapFraction of the
-  /// smaller radius; the engine is not to be stepped again after that.
-  void step();
+  /// smaller radius; the engine is not to be stepped again after that. `after_forces`, when given, runs
+  /// on every slot range inside the step's last force pass (RangeTask above).
+  void step(const RangeTask& after_forces = {});
   /// Completes the velocities (the pending half kick); the next step then starts with a half kick.
   void synchronize();
   /// Runs `steps` steps and synchronizes the velocities.
@@ -178,10 +189,10 @@ class Engine {
     double max_v2 = 0;          // drift: top squared speed, m^2/s^2
     StepCounts counts;          // force pass
   };
-  void advance();  // one step, on team_ threads
-  void compute_forces();
+  void advance(const RangeTask& after_forces);  // one step, on team_ threads
+  void compute_forces(const RangeTask& after_forces = {});
   template <class D>
-  void compute_forces_with(const D& deck);
+  void compute_forces_with(const D& deck, const RangeTask& after_forces);
   template <class D>
   StepCounts force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, const D& deck, double prune_skin);
   void kick(std::size_t lo, std::size_t hi, double h);

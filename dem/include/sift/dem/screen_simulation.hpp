@@ -66,7 +66,9 @@ class ScreenSimulation {
 
  private:
   void feed_batch();
-  void record_outflow();
+  void prepare_outflow();
+  void observe_range(int range, std::size_t lo, std::size_t hi);
+  void take_outflow();
   void hand_over_attempts();
   void balance();
   std::vector<double> even_bounds(int parts) const;
@@ -101,7 +103,7 @@ class ScreenSimulation {
     core::OutflowKind kind;
     double y;  // deck frame, m
   };
-  struct ThreadBuffers {  // what one slot range of record_outflow() found
+  struct ThreadBuffers {  // what one slot range of observe_range() found
     std::vector<core::AttemptEvent> attempts;
     std::vector<Leaving> leaving;
     std::vector<std::uint32_t> near;  // slots near enough to the deck to be looked at
