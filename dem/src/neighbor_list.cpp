@@ -74,11 +74,14 @@ double NeighborList::search_cell_size(const Particles& p, double skin) {
   const double h_min = 2.0 * *lo + skin, h_max = 2.0 * *hi + skin;
   // Spheres per volume in a packed bed (solid fraction 0.6), where the search costs most.
   const double density = 0.6 * static_cast<double>(r.size()) / volume;
-  // Cost of a row, in distance tests: each cell visited (its stencil test, its bounds, a cache miss on
-  // them) about as much as ten candidates (measured: on the bench's equal numbers of 1.5-5 mm spheres
-  // the smallest cells made the build 2.7 times dearer than cells of 2 R_max + skin), plus the
-  // candidates in the (2 span + 1)^3 cells a sphere of reach 2 R + skin visits.
-  constexpr double kCellCost = 10.0;
+  // Cost of a row, in distance tests: a sphere of reach 2 R + skin visits (2 span + 1)^2 lines of cells
+  // along X, each one run of candidates (build()); a line costs about as much as 16 candidates (its
+  // stencil test, the square root of its reach, its bounds and their cache misses), and each of its
+  // 2 span + 1 cells adds its candidates. Measured (2026-12-17, one thread, docs/performance.md): the
+  // screen's bed then gets 2.6 mm cells, with half the candidates of 4 mm ones and a 15 % cheaper search;
+  // the bench's equal numbers per class keep cells of 2 R_max + skin (a line cost of 5 made them 3.1 mm
+  // and the search 4 % dearer).
+  constexpr double kLineCost = 16.0;
   double best = h_min, best_cost = std::numeric_limits<double>::max();
   constexpr int kSizes = 12;
   for (int k = 0; k <= kSizes; ++k) {
@@ -86,8 +89,8 @@ double NeighborList::search_cell_size(const Particles& p, double skin) {
     double cost = 0;
     for (double ri : r) {
       const double span = std::ceil((2.0 * ri + skin) / h);
-      const double cells = (2.0 * span + 1.0) * (2.0 * span + 1.0) * (2.0 * span + 1.0);
-      cost += cells * (kCellCost + density * h * h * h);
+      const double side = 2.0 * span + 1.0;
+      cost += side * side * (kLineCost + side * density * h * h * h);
     }
     if (cost < best_cost) {
       best_cost = cost;
@@ -192,7 +195,7 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
   for (int t = 0; t < parts; ++t) {
     std::vector<std::uint32_t>& out = parts_[static_cast<std::size_t>(t)];
     out.clear();
-    std::vector<AxisCell> ax, ay, az;
+    std::vector<AxisCell> ay, az;
     // Local copies of the arrays: the compiler cannot know that the output does not alias them, and
     // would reload each pointer per candidate.
     const double* __restrict radius = p.radius.data();
@@ -209,7 +212,6 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
       // A ghost row takes no ghost partner: slots at or beyond `limit` are skipped.
       const std::uint32_t limit = static_cast<std::uint32_t>(i >= owned ? owned : n);
       const double reach = 2.0 * ri + skin;
-      axis_cells(0, cx, reach, ax);
       axis_cells(1, cy, reach, ay);
       axis_cells(2, cz, reach, az);
       const std::size_t first = k;
@@ -218,10 +220,28 @@ void NeighborList::build(const Particles& p, const Periodicity& box, double skin
         for (const AxisCell& a : az) {
           const double gap2 = b.gap * b.gap + a.gap * a.gap;
           if (gap2 >= reach * reach) continue;
-          for (const AxisCell& e : ax) {
-            if (gap2 + e.gap * e.gap >= reach * reach) continue;  // no point of that cell is in reach
-            const int cell = (b.m * g.n[2] + a.m) * g.n[0] + e.m;
-            const std::uint32_t s0 = start[cell], s1 = start[cell + 1];
+          // Along X (fastest in the cell index) the cells in reach of this line of cells are consecutive,
+          // and so are their members: one run of candidates, or two where the run wraps round a periodic
+          // X, rather than a loop per cell (a cell holds ~3 candidates; the base case's search cost 14 %
+          // less so, and smaller cells, which halve the candidates, then pay: docs/performance.md). Cells
+          // cx +- o with o <= o_max are those not wholly beyond reach (a few more when the reach is a whole
+          // number of cells: their candidates fail the distance test).
+          const int o_max = 1 + static_cast<int>(std::sqrt(reach * reach - gap2) / g.size[0]);
+          int runs[2][2];
+          int nruns = 1;
+          if (2 * o_max + 1 >= g.n[0]) {
+            runs[0][0] = 0, runs[0][1] = g.n[0];
+          } else if (!g.periodic[0]) {
+            runs[0][0] = std::max(0, cx - o_max), runs[0][1] = std::min(g.n[0], cx + o_max + 1);
+          } else {
+            const int from = cx - o_max, to = cx + o_max + 1;  // within (-n, 2n)
+            runs[0][0] = std::max(0, from), runs[0][1] = std::min(g.n[0], to);
+            if (from < 0) runs[1][0] = g.n[0] + from, runs[1][1] = g.n[0], nruns = 2;
+            if (to > g.n[0]) runs[1][0] = 0, runs[1][1] = to - g.n[0], nruns = 2;
+          }
+          for (int r = 0; r < nruns; ++r) {
+            const int line = (b.m * g.n[2] + a.m) * g.n[0];
+            const std::uint32_t s0 = start[line + runs[r][0]], s1 = start[line + runs[r][1]];
             if (out.size() < k + (s1 - s0))
               out.resize(std::max<std::size_t>(2 * out.size(), k + (s1 - s0) + 64));
             std::uint32_t* __restrict dst = out.data();

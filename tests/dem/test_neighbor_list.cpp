@@ -95,6 +95,12 @@ TEST(NeighborList, FindsThePairsOfAStronglyPolydisperseBed) {
   check_against_brute_force(random_spheres(2000, box, 0.03, 6, 0.25e-3, 2.5e-3), box, 0.5e-3, 1000);
 }
 
+// An open X (the runs of candidates along X clipped at the grid's ends rather than wrapped round it).
+TEST(NeighborList, FindsThePairsAlongAnOpenX) {
+  const Periodicity spread{0.03, 0.04}, open_x{0.0, 0.04};
+  check_against_brute_force(random_spheres(1500, spread, 0.02, 5, 0.3e-3, 2.5e-3), open_x, 0.5e-3, 800);
+}
+
 // A periodic axis only a few cells long for the largest sphere's reach: every cell is searched once, at
 // its nearest image.
 TEST(NeighborList, SearchesAShortPeriodicAxisOnce) {
