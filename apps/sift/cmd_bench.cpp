@@ -1,16 +1,26 @@
-// sift bench: particle-steps per second on the reference throughput case (the LAMMPS peer's case).
+// sift bench: particle-steps per second on the reference throughput case (the LAMMPS peer's case), or
+// (--case) on the screen run of a case over a window of its bed: the real workload.
 #include <unistd.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "commands.hpp"
 #include "ranks.hpp"
+#include "run_lock.hpp"
+#include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/bench_case.hpp"
+#include "sift/dem/screen_simulation.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/run_file.hpp"
 
 namespace sift::app {
 namespace {
@@ -19,6 +29,10 @@ struct BenchFlags {
   dem::BenchOptions o;
   std::string deck = "flat";
   bool json = false;
+  // --case: the screen run of this case, timed from from_s (default: its steady_from_s) for window_s.
+  std::string case_path;
+  std::optional<double> from_s;
+  double window_s = 0.05;
 };
 
 /// Peak resident memory of this process (VmHWM), bytes.
@@ -36,7 +50,156 @@ long peak_memory_bytes() {
   return -1;
 }
 
+// What the case bench measured.
+struct CaseBenchResult {
+  double particle_steps_per_s = 0, wall_time_s = 0, setup_time_s = 0, mean_particles = 0;
+  std::int64_t steps = 0, neighbor_builds = 0, prunings = 0;
+};
+
+// The bed at `from` s in run file `state` (the --state-file, or a scratch file): reused when the file's last
+// checkpoint is there, run on from an earlier checkpoint, or simulated from t = 0 when there is no file.
+void prepare_bed(const core::Case& c, const std::string& state, double from, int threads, bool tty) {
+  const double dt = c.run.time_step_s;
+  std::unique_ptr<core::RunFileWriter> out;
+  std::vector<std::byte> blob;
+  double t = 0;
+  if (std::filesystem::exists(state)) {
+    out = core::RunFileWriter::resume(state);
+    const core::Case saved = core::parse_case(out->case_toml(), state + ":/parameters/case_toml");
+    if (saved.source_text != c.source_text)
+      throw core::InputError("--state-file", state, "a run file of the case given by --case (it differs)");
+    std::int64_t step = 0;
+    blob = out->last_checkpoint(&step, &t);
+    if (std::abs(t - from) <= 0.5 * dt) return;  // the bed is there already
+    if (t > from)
+      throw core::InputError("--from-s", std::to_string(from),
+                             "at least the state file's last checkpoint, t = " + std::to_string(t) +
+                                 " s (or another --state-file)");
+  } else {
+    out = std::make_unique<core::RunFileWriter>(state, c, c.run.seed, dt);
+  }
+  dem::ScreenSimulation sim(c, threads, c.run.seed);
+  if (!blob.empty()) sim.load(blob);
+  if (tty) std::fprintf(stderr, "sift bench: making the bed of the case, t = %.3f -> %.3f s\n", t, from);
+  auto last = std::chrono::steady_clock::now();
+  sim.run_to(from, out.get(), [&](const dem::Progress& p) {
+    if (!tty || std::chrono::steady_clock::now() - last < std::chrono::seconds(1)) return;
+    last = std::chrono::steady_clock::now();
+    std::fprintf(stderr, "\rt = %.3f / %.3f s | on deck %zu   ", p.time_s, p.end_time_s, p.on_deck);
+  });
+  out->finish();  // run_to's last checkpoint is at `from`
+  if (tty) std::fprintf(stderr, "\n");
+}
+
+// Times the screen run from the bed at `from` for `window` s, on a copy of the state file (which stays
+// at `from` for the next bench). The clock stops with the last step: a run's checkpoints come every
+// checkpoint_every_s and are timed when the window spans one, but the one every run_to writes at its
+// end would weigh on a short window as a long run never feels it.
+CaseBenchResult time_window(const core::Case& c, const std::string& state, double from, double window,
+                            int threads) {
+  namespace fs = std::filesystem;
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path copy = fs::path(state).parent_path() / (".bench-" + std::to_string(getpid()) + ".h5");
+  fs::copy_file(state, copy, fs::copy_options::overwrite_existing);
+  struct Removed {
+    fs::path p;
+    ~Removed() {
+      std::error_code ec;
+      fs::remove(p, ec);
+      fs::remove(p.string() + ".lock", ec);
+    }
+  } removed{copy};
+  lock_run_file(copy.string(), "--state-file");
+  auto out = core::RunFileWriter::resume(copy.string());
+  std::int64_t step = 0;
+  double t = 0;
+  const auto blob = out->last_checkpoint(&step, &t);
+  dem::ScreenSimulation sim(c, threads, c.run.seed);
+  sim.load(blob);
+  const double end = from + window;
+  const auto start = std::chrono::steady_clock::now();
+  auto stop = start;
+  sim.run_to(end, out.get(), [&](const dem::Progress& p) {
+    if (p.time_s >= end - 0.5 * c.run.time_step_s) stop = std::chrono::steady_clock::now();
+  });
+  CaseBenchResult r;
+  r.wall_time_s = std::chrono::duration<double>(stop - start).count();
+  r.setup_time_s = std::chrono::duration<double>(start - t0).count();
+  r.steps = sim.engine().step_count() - step;
+  const auto particle_steps = static_cast<double>(sim.particle_steps());
+  r.particle_steps_per_s = particle_steps / std::max(1e-9, r.wall_time_s);
+  r.mean_particles = particle_steps / static_cast<double>(std::max<std::int64_t>(1, r.steps));
+  r.neighbor_builds = static_cast<std::int64_t>(sim.engine().neighbor_builds());
+  r.prunings = sim.engine().prunings();
+  return r;
+}
+
+void run_case(BenchFlags& f) {
+  if (launched_by_mpi())
+    throw core::InputError("--case", f.case_path,
+                           "a bench on one process (time a decomposed screen with "
+                           "sift simulate under mpirun)");
+  const core::Case c = core::load_case(f.case_path);
+  const double dt = c.run.time_step_s;
+  const double from = f.from_s.value_or(c.run.steady_from_s);
+  if (!(from >= 0 && from <= 1e6)) throw core::InputError("--from-s", std::to_string(from), "[0, 1e6] s");
+  if (!(f.window_s >= dt && f.window_s <= 1e3))
+    throw core::InputError("--window-s", std::to_string(f.window_s),
+                           "[" + std::to_string(dt) + ", 1000] s (at least one time step)");
+  const int threads = f.o.threads > 0 ? f.o.threads : core::default_threads();
+  namespace fs = std::filesystem;
+  // Without a state file the bed is made in a scratch file and thrown away: every bench pays for it.
+  const bool scratch = f.o.state_file.empty();
+  const std::string state =
+      scratch ? (fs::temp_directory_path() / ("sift-bench-" + std::to_string(getpid()) + ".h5")).string()
+              : f.o.state_file;
+  struct Scratch {
+    std::string p;
+    bool on;
+    ~Scratch() {
+      std::error_code ec;
+      if (on) fs::remove(p, ec), fs::remove(p + ".lock", ec);
+    }
+  } cleanup{state, scratch};
+  lock_run_file(state, "--state-file");
+  const bool tty = isatty(2) != 0;
+  if (scratch && tty && from > 0)
+    std::fprintf(stderr, "sift bench: no --state-file, so the bed is simulated up to t = %.3f s first\n",
+                 from);
+  prepare_bed(c, state, from, threads, tty);
+  const CaseBenchResult r = time_window(c, state, from, f.window_s, threads);
+  nlohmann::json j;
+  j["particle_steps_per_s"] = r.particle_steps_per_s;
+  j["particles"] = r.mean_particles;  // mean live spheres over the window's steps
+  j["steps"] = r.steps;
+  j["threads"] = threads;
+  j["time_step_s"] = dt;
+  j["wall_time_s"] = r.wall_time_s;
+  j["setup_time_s"] = r.setup_time_s;
+  j["neighbor_builds"] = r.neighbor_builds;
+  j["prunings"] = r.prunings;
+  j["peak_memory_bytes"] = peak_memory_bytes();
+  j["case"] = f.case_path;
+  j["deck"] = c.design.name;
+  j["from_s"] = from;
+  j["window_s"] = f.window_s;
+  if (f.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return;
+  }
+  std::printf("%s: the screen run over t = %.3f .. %.3f s on %d thread(s), %.0f spheres on the deck\n",
+              f.case_path.c_str(), from, from + f.window_s, threads, r.mean_particles);
+  std::printf("  %.4g particle-steps/s  (%.3g s timed, %lld steps, %lld neighbour builds)\n",
+              r.particle_steps_per_s, r.wall_time_s, static_cast<long long>(r.steps),
+              static_cast<long long>(r.neighbor_builds));
+  std::printf("  peak memory %.1f MB\n", static_cast<double>(peak_memory_bytes()) / 1e6);
+}
+
 void run(BenchFlags& f) {
+  if (!f.case_path.empty()) {
+    run_case(f);
+    return;
+  }
   if (f.o.particles < 6 || f.o.particles > 50'000'000)
     throw core::InputError("--particles", std::to_string(f.o.particles), "[6, 50000000]");
   if (f.o.steps < 1 || f.o.steps > 1'000'000'000)
@@ -115,6 +278,15 @@ void add_bench_command(CLI::App& app) {
                 "steps a pruned pair list should serve (0: test every Verlet pair every step, as LAMMPS "
                 "does); changes no result");
   c->add_flag("--json", f->json, "print one JSON document");
+  auto* with_case = c->add_option("--case", f->case_path,
+                                  "time the screen run of this case file instead (the real workload; "
+                                  "--state-file then keeps the case's bed as a run file)");
+  c->add_option("--from-s", f->from_s, "--case: start of the timed window (s; default: run.steady_from_s)")
+      ->needs(with_case);
+  c->add_option("--window-s", f->window_s, "--case: length of the timed window (s, default 0.05)")
+      ->needs(with_case);
+  for (const char* flag : {"--particles", "--steps", "--deck", "--settle-s", "--warm-s", "--prune-interval"})
+    with_case->excludes(c->get_option(flag));
   c->callback([f] { run(*f); });
 }
 

@@ -1,6 +1,4 @@
 // sift simulate: the full DEM of a screen case, written to an HDF5 run file, resumable after a kill.
-#include <fcntl.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -14,6 +12,7 @@
 
 #include "commands.hpp"
 #include "ranks.hpp"
+#include "run_lock.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/screen_simulation.hpp"
@@ -35,18 +34,12 @@ struct SimulateOptions {
 void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport) {
   const bool root = !transport || transport->rank() == 0;
   const int ranks = transport ? transport->size() : 1;
-  // Part 0 alone writes the run file (one writer per file: a second `sift simulate` or a study resuming
-  // the same file while this one runs would interleave two histories in it; the lock goes with the
-  // process, so a kill releases it).
+  // Part 0 alone writes the run file (one writer per file, run_lock.hpp).
   std::unique_ptr<core::RunFileWriter> out;
   std::vector<std::byte> state;
   bool resuming = false;
   if (root) {
-    const std::string lock_path = o.output + ".lock";
-    const int lock_fd = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
-    if (lock_fd < 0) throw core::InputError("-o", o.output, "a path in a writable directory");
-    if (flock(lock_fd, LOCK_EX | LOCK_NB) != 0)
-      throw core::InputError("-o", o.output, "a run file no other sift simulate is writing (it is locked)");
+    lock_run_file(o.output, "-o");
     if (o.resume && access(o.output.c_str(), F_OK) == 0) {
       out = core::RunFileWriter::resume(o.output);
       // The run continues the case it was started with; a changed case file would silently mix two runs.

@@ -209,3 +209,44 @@ TEST_F(Simulate, BenchReportsTheKeysAndPruningChangesNoResult) {
     EXPECT_EQ(a[key].get<double>(), b[key].get<double>()) << key;
   EXPECT_EQ(sift(args + " --prune-interval -1"), 2);
 }
+
+// `sift bench --case`: the screen run of a case timed over a window of its bed. The bed is made once into
+// the state file and reused (the file is not changed by a bench, and the window from it is the same run:
+// the same steps, spheres and list builds); bad input exits 2 naming the flag.
+TEST_F(Simulate, CaseBenchTimesAWindowOfTheBedAndKeepsTheBed) {
+  const std::string args =
+      "bench --case tiny.toml --from-s 0.1 --window-s 0.02 --state-file bed.h5 --threads 1 --json";
+  std::string first, second;
+  ASSERT_EQ(sift(args, &first), 0);
+  const auto bed = [&] {
+    std::ifstream in(path("bed.h5"), std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string made = bed();
+  ASSERT_FALSE(made.empty());
+  EXPECT_NEAR(sift::core::last_checkpoint_time(path("bed.h5")), 0.1, 1e-5);  // where the window starts
+  ASSERT_EQ(sift(args, &second), 0);
+  EXPECT_EQ(bed(), made);
+  const auto a = nlohmann::json::parse(first), b = nlohmann::json::parse(second);
+  for (const char* key : {"particle_steps_per_s", "particles", "steps", "threads", "time_step_s",
+                          "wall_time_s", "neighbor_builds", "peak_memory_bytes", "from_s", "window_s"})
+    EXPECT_TRUE(a.contains(key)) << key;
+  EXPECT_EQ(a["steps"].get<std::int64_t>(), std::llround(0.12 / a["time_step_s"].get<double>()) -
+                                                std::llround(0.1 / a["time_step_s"].get<double>()));
+  EXPECT_GT(a["particles"].get<double>(), 10.0);  // a bed on the deck by 0.1 s
+  EXPECT_EQ(a["particles"].get<double>(), b["particles"].get<double>());
+  EXPECT_EQ(a["neighbor_builds"], b["neighbor_builds"]);
+  EXPECT_GT(a["particle_steps_per_s"].get<double>(), 0.0);
+  EXPECT_EQ(a["deck"], "tiny");
+  // Without a state file the bed is made in a scratch file and removed.
+  ASSERT_EQ(sift("bench --case tiny.toml --from-s 0.02 --window-s 0.005 --json"), 0);
+  EXPECT_EQ(sift("bench --case tiny.toml --window-s 0 --state-file bed.h5"), 2);
+  EXPECT_EQ(sift("bench --case tiny.toml --from-s -1 --state-file bed.h5"), 2);
+  EXPECT_EQ(sift("bench --case tiny.toml --from-s 0.05 --state-file bed.h5"), 2);  // before the bed's time
+  EXPECT_EQ(sift("bench --case tiny.toml --particles 100"), 2);
+  EXPECT_EQ(sift("bench --window-s 0.1"), 2);  // a window needs a case
+  EXPECT_EQ(sift("bench --case missing.toml"), 2);
+  std::ofstream(path("other.toml")) << std::string(kTinyCase) + "# another case\n";
+  EXPECT_EQ(sift("bench --case other.toml --from-s 0.1 --state-file bed.h5"), 2);  // not its bed
+  EXPECT_EQ(bed(), made);
+}
