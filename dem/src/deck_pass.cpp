@@ -29,7 +29,9 @@ std::int64_t DeckPass<D>::run(DeckScratch& s, std::size_t lo, std::size_t hi) co
   for (std::size_t q = 0; q < k; ++q) {
     const std::size_t i = s.near[q];
     const double ri = radius[i];
-    const int nt = deck.touches(x[i] - deck_shift, ri, touch);
+    std::int64_t hole = kHoleNotLooked;
+    const int nt = deck.touches(x[i] - deck_shift, ri, touch, &hole);
+    if (holes) holes[i] = hole;
     if (nt == 0 && particles.deck_touches[i] == 0) continue;  // off the deck: leave its history alone
     DeckHistory& dh = particles.deck_history[i];
     std::int64_t keys[kMaxDeckTouches];

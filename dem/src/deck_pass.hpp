@@ -33,6 +33,7 @@ struct DeckPass {
   const ContactLaw& law;
   double dt;
   double heaviest_inv_mass;  // 1 / the heaviest sphere's mass: what can load a sphere on the deck
+  std::int64_t* holes;       // per slot: the hole touches() looked up (Engine::deck_hole), or null
 
   /// Returns the number of touching (sphere, feature) couples.
   std::int64_t run(DeckScratch& s, std::size_t lo, std::size_t hi) const;

@@ -364,6 +364,7 @@ void Engine::compute_forces_with(const D& deck, const RangeTask& after_forces) {
                       : 0.0;
   const double inner_skin = inner_skin_;
   const double prune_skin = prune ? inner_skin : -1.0;
+  if (deck_hole_.size() < particles_.size()) deck_hole_.resize(particles_.size(), kHoleNotLooked);
   run_ranges(threads_, team_, [&](int t) {
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
     range_out_[static_cast<std::size_t>(t)].counts = force_pass(scratch_[t], lo, hi, deck, prune_skin);
@@ -403,14 +404,9 @@ StepCounts Engine::force_pass(ThreadScratch& s, std::size_t lo, std::size_t hi, 
     counts.pair_contacts =
         PairPass{particles_, list_, config_.box, config_.pair_law, config_.time_step, owned_}.run(
             s.pair, lo, hi, prune_skin);
-  const DeckPass<D> deck_pass{particles_,
-                              dead_.data(),
-                              deck,
-                              deck_displacement() + config_.deck_origin,
-                              deck_velocity(),
-                              config_.deck_law,
-                              config_.time_step,
-                              heaviest_inv_mass_};
+  const DeckPass<D> deck_pass{particles_,        dead_.data(),       deck,
+                              deck_shift(),      deck_velocity(),    config_.deck_law,
+                              config_.time_step, heaviest_inv_mass_, deck_hole_.data()};
   // Own spheres only: a ghost's deck contacts are its owner's.
   counts.deck_contacts = deck_pass.run(s.deck, std::min(lo, owned_), std::min(hi, owned_));
   return counts;
@@ -551,7 +547,8 @@ std::size_t Engine::memory_bytes() const {
       (p.radius.capacity() + p.sqrt_radius.capacity() + p.inv_mass.capacity() + p.inv_inertia.capacity()) *
           sizeof(double) +
       p.id.capacity() * 8 + p.size_class.capacity() * 4 + p.deck_touches.capacity() +
-      p.deck_history.capacity() * sizeof(DeckHistory) + dead_.capacity();
+      p.deck_history.capacity() * sizeof(DeckHistory) + dead_.capacity() +
+      deck_hole_.capacity() * sizeof(std::int64_t);
   b += list_.memory_bytes() + carried_.capacity() * sizeof(NeighborList::TouchingPair);
   for (const auto& s : scratch_) b += s.pair.memory_bytes() + sizeof(DeckScratch);
   return b;

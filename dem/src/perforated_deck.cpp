@@ -95,7 +95,8 @@ std::int64_t PerforatedDeck::hole_at(double x, double y) const {
   return static_cast<std::int64_t>(j) * nx_ + i;
 }
 
-int PerforatedDeck::touches_near(const Vec3& centre, double radius, DeckTouch* out) const {
+int PerforatedDeck::touches_near(const Vec3& centre, double radius, DeckTouch* out,
+                                 std::int64_t* looked_up) const {
   // A non-finite input would reach floor() -> int conversions (undefined behaviour) and make NaN normals.
   if (!(radius > 0.0) || !std::isfinite(centre.x + centre.y + centre.z + radius)) return 0;
   double x = centre.x;
@@ -129,7 +130,11 @@ int PerforatedDeck::touches_near(const Vec3& centre, double radius, DeckTouch* o
   }
 
   int i = 0, j = 0;
-  if (y < 0.0 || !locate(x, y, i, j)) {
+  const bool in_hole = y >= 0.0 && locate(x, y, i, j);
+  // hole_at(centre.x, y) exactly, when it was looked up at the centre as given (not wrapped above).
+  if (looked_up && y >= 0.0 && x == centre.x)
+    *looked_up = in_hole ? static_cast<std::int64_t>(j) * nx_ + i : -1;
+  if (!in_hole) {
     // Over solid plate the nearest solid point is straight above or below (every other plate point is
     // farther in z alone). A centre inside the plate (overlap > R, never reached in a stable run) is pushed
     // out through the nearer of the two faces. Behind the back wall (y < 0) the plate is taken to go on

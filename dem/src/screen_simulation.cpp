@@ -320,7 +320,7 @@ void ScreenSimulation::prepare_outflow() {
 
 void ScreenSimulation::observe_range(int range, std::size_t lo, std::size_t hi) {
   const auto& p = engine_.particles();
-  const Vec3 shift = engine_.deck_displacement();
+  const Vec3 shift = engine_.deck_shift();  // the deck pass's frame, so that its hole lookups serve here
   const Vec3 vdeck = engine_.deck_velocity();
   const double t = engine_.time();
   // How far a sphere's lowest point can have risen above the deck in the last step: its own speed and
@@ -361,7 +361,13 @@ void ScreenSimulation::observe_range(int range, std::size_t lo, std::size_t hi) 
       buf.leaving.push_back({i, core::OutflowKind::kOversize, x.y});
     } else if (tracker_.watches(p.id[i], x.z - r)) {
       const bool near_deck = x.z - r <= tracker_.gap(r);  // within the attempt gap of the top plane
-      const std::int64_t hole = near_deck ? deck_.hole_at(x.x, x.y) : -1;
+      // The deck pass has looked up the hole of most of them already (the same lookup at the same
+      // position: the same index); the others are looked up here.
+      std::int64_t hole = -1;
+      if (near_deck) {
+        hole = deck_.within_reach(x, r) ? engine_.deck_hole(i) : kHoleNotLooked;
+        if (hole == kHoleNotLooked) hole = deck_.hole_at(x.x, x.y);
+      }
       tracker_.observe(t, p.id[i], p.size_class[i], x, p.v[i] - vdeck, r, hole, buf.attempts);
     }
   }

@@ -656,4 +656,35 @@ TEST(DeckFrameGravity, TiltsGravityByTheIncline) {
   EXPECT_NEAR(sift::dem::deck_frame_gravity(0.0).y, 0.0, 1e-15);
 }
 
+// The hole touches() hands on (so that a screen's bookkeeping need not look it up again) is hole_at()'s
+// for every centre within reach over the plate, and "not looked up" only where touches() did not look:
+// out of reach, behind the back wall, past the discharge end. Random centres over the plate and beyond it.
+TEST(PerforatedDeck, TouchesHandOnTheHoleThatHoleAtFinds) {
+  for (const ScreenDesign& design : {rect_design(), square_design()}) {
+    const PerforatedDeck deck(design);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    int looked = 0, in_hole = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const double r = 0.5 * kMm + 2.0 * kMm * u(rng);
+      const Vec3 c{u(rng) * deck.width() * (1.0 - 1e-12), (1.2 * u(rng) - 0.1) * deck.length(),
+                   -deck.thickness() - r + u(rng) * (deck.thickness() + 3.0 * r)};
+      std::array<DeckTouch, kMaxDeckTouches> buf;
+      std::int64_t hole = 12345;
+      deck.touches(c, r, buf.data(), &hole);
+      const bool over_plate = c.y >= 0.0 && c.y <= deck.length();
+      if (deck.within_reach(c, r) && over_plate) {
+        ASSERT_EQ(hole, deck.hole_at(c.x, c.y)) << c.x << " " << c.y << " " << c.z;
+        ++looked;
+        in_hole += hole >= 0;
+      } else {
+        ASSERT_EQ(hole, sift::dem::kHoleNotLooked) << c.x << " " << c.y << " " << c.z;
+      }
+    }
+    EXPECT_GT(looked, 5000);  // both branches exercised, holes and plate
+    EXPECT_GT(in_hole, 1000);
+    EXPECT_GT(looked - in_hole, 1000);
+  }
+}
+
 }  // namespace

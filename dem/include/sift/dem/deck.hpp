@@ -14,7 +14,10 @@ namespace sift::dem {
 /// No deck at all (free particles, pair tests).
 struct NoDeck {
   bool within_reach(const Vec3&, double) const { return false; }
-  int touches(const Vec3&, double, DeckTouch*) const { return 0; }
+  int touches(const Vec3&, double, DeckTouch*, std::int64_t* hole = nullptr) const {
+    if (hole) *hole = kHoleNotLooked;
+    return 0;
+  }
   std::int64_t hole_at(double, double) const { return -1; }
 };
 

@@ -25,11 +25,16 @@ inline constexpr std::int64_t kBackWall = 3;
 inline constexpr std::int64_t kDischargeEdge = 4;
 inline constexpr std::int64_t kFirstHoleFeature = 16;
 
+/// What touches() leaves in its optional `hole` output where it did not look up the hole under the
+/// centre (a deck without holes, a sphere out of reach, behind the back wall or past the discharge end).
+inline constexpr std::int64_t kHoleNotLooked = INT64_MIN;
+
 /// An infinite plane z = 0, solid below (the bench floor and the `sift contact` wall).
 struct FlatDeck {
   /// Whether a sphere here can touch the deck at all (false: touches() finds nothing).
   bool within_reach(const Vec3& centre, double radius) const { return centre.z < radius; }
-  int touches(const Vec3& centre, double radius, DeckTouch* out) const {
+  int touches(const Vec3& centre, double radius, DeckTouch* out, std::int64_t* hole = nullptr) const {
+    if (hole) *hole = kHoleNotLooked;
     const double overlap = radius - centre.z;
     if (overlap <= 0.0) return 0;
     out[0] = {{0.0, 0.0, 1.0}, overlap, kTopFace};

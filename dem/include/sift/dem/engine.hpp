@@ -150,6 +150,14 @@ class Engine {
   /// The deck's displacement s(t) from its rest position.
   Vec3 deck_displacement() const { return config_.motion.displacement(time_); }
   Vec3 deck_velocity() const { return config_.motion.velocity(time_); }
+  /// Where the deck frame's origin is now in the engine frame: a sphere at x is at x - deck_shift() in
+  /// the deck's frame, as the deck pass sees it.
+  Vec3 deck_shift() const { return deck_displacement() + config_.deck_origin; }
+  /// The hole under sphere i (PerforatedDeck::hole_at's index, -1 over solid plate) as the last force
+  /// pass's deck contacts looked it up, so that a screen's bookkeeping need not look it up again. Valid
+  /// for a live own sphere within the deck's reach (the deck's within_reach at x - deck_shift()), after
+  /// the step or in its RangeTask; kHoleNotLooked where the deck pass did not look (deck_touch.hpp).
+  std::int64_t deck_hole(std::size_t i) const { return deck_hole_[i]; }
   std::size_t neighbor_builds() const { return list_.builds(); }
   /// Top speed of any sphere in the last step's drift (m/s): none moved more than max_speed() * dt in it.
   double max_speed() const { return max_speed_; }
@@ -241,6 +249,7 @@ class Engine {
   std::vector<RangeOut> range_out_;
   std::vector<std::uint32_t> order_, new_of_old_;
   std::vector<std::byte> permute_scratch_;  // Particles::permute's, kept from rebuild to rebuild
+  std::vector<std::int64_t> deck_hole_;     // per slot, written by the deck pass (deck_hole())
   std::vector<std::size_t> ranges_;         // threads_ + 1 slot bounds of the force pass (set_ranges)
   std::size_t owned_ = 0;                   // slots from here on are ghosts
   SlabDecomposition* slabs_ = nullptr;

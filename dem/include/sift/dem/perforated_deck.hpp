@@ -29,8 +29,12 @@ class PerforatedDeck {
   /// is then the effective xi_n of that share. Holes count along Y only if they end strictly before L (a
   /// bar of positive width closes the plate). A centre behind the back wall (y < 0) sees the plate as if
   /// it went on into the wall; one past the discharge end (y > L) sees only the discharge edge.
-  int touches(const Vec3& centre, double radius, DeckTouch* out) const {
-    return within_reach(centre, radius) ? touches_near(centre, radius, out) : 0;
+  /// `hole`, when given, receives hole_at(centre.x, centre.y) where the touches were found by looking
+  /// that hole up (the deck pass hands it to a screen's bookkeeping, which would look it up again), else
+  /// kHoleNotLooked.
+  int touches(const Vec3& centre, double radius, DeckTouch* out, std::int64_t* hole = nullptr) const {
+    if (hole) *hole = kHoleNotLooked;
+    return within_reach(centre, radius) ? touches_near(centre, radius, out, hole) : 0;
   }
 
   /// Whether a sphere here can touch the deck at all (false: touches() finds nothing). Most of a bed is
@@ -80,7 +84,8 @@ class PerforatedDeck {
   }
 
  private:
-  int touches_near(const Vec3& centre, double radius, DeckTouch* out) const;  // touches() below z = R
+  // touches() within reach
+  int touches_near(const Vec3& centre, double radius, DeckTouch* out, std::int64_t* looked_up) const;
   double ax_, ay_, bar_x_, bar_y_, pitch_x_, pitch_y_;
   double width_, length_, thickness_;
   int nx_, ny_;
