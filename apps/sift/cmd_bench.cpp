@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "commands.hpp"
 #include "ranks.hpp"
@@ -54,6 +55,24 @@ long peak_memory_bytes() {
 struct CaseBenchResult {
   double particle_steps_per_s = 0, wall_time_s = 0, setup_time_s = 0, mean_particles = 0;
   std::int64_t steps = 0, neighbor_builds = 0, prunings = 0;
+};
+
+// A run file the bench made for itself goes with everything its writer and lock put beside it
+// (RUN.h5.partial, RUN.h5.tmp, RUN.xdmf, RUN.h5.lock; docs/run-file.md).
+struct ScratchRunFile {
+  std::filesystem::path path;
+  bool active = true;  // false: not the bench's own file, kept
+  explicit ScratchRunFile(std::filesystem::path p, bool own = true) : path(std::move(p)), active(own) {}
+  ScratchRunFile(const ScratchRunFile&) = delete;
+  ScratchRunFile& operator=(const ScratchRunFile&) = delete;
+  ~ScratchRunFile() {
+    if (!active) return;
+    std::error_code ec;
+    for (const char* suffix : {"", ".partial", ".tmp", ".lock"})
+      std::filesystem::remove(path.string() + suffix, ec);
+    std::filesystem::remove(std::filesystem::path(path).replace_extension(".xdmf"), ec);
+    std::filesystem::remove(std::filesystem::path(path).replace_extension(".xdmf").string() + ".tmp", ec);
+  }
 };
 
 // The bed at `from` s in run file `state` (the --state-file, or a scratch file): reused when the file's last
@@ -100,15 +119,8 @@ CaseBenchResult time_window(const core::Case& c, const std::string& state, doubl
   namespace fs = std::filesystem;
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path copy = fs::path(state).parent_path() / (".bench-" + std::to_string(getpid()) + ".h5");
+  const ScratchRunFile removed{copy};  // declared before the writer: removed after it has closed
   fs::copy_file(state, copy, fs::copy_options::overwrite_existing);
-  struct Removed {
-    fs::path p;
-    ~Removed() {
-      std::error_code ec;
-      fs::remove(p, ec);
-      fs::remove(p.string() + ".lock", ec);
-    }
-  } removed{copy};
   lock_run_file(copy.string(), "--state-file");
   auto out = core::RunFileWriter::resume(copy.string());
   std::int64_t step = 0;
@@ -153,14 +165,7 @@ void run_case(BenchFlags& f) {
   const std::string state =
       scratch ? (fs::temp_directory_path() / ("sift-bench-" + std::to_string(getpid()) + ".h5")).string()
               : f.o.state_file;
-  struct Scratch {
-    std::string p;
-    bool on;
-    ~Scratch() {
-      std::error_code ec;
-      if (on) fs::remove(p, ec), fs::remove(p + ".lock", ec);
-    }
-  } cleanup{state, scratch};
+  const ScratchRunFile cleanup{state, scratch};
   lock_run_file(state, "--state-file");
   const bool tty = isatty(2) != 0;
   if (scratch && tty && from > 0)

@@ -249,4 +249,7 @@ TEST_F(Simulate, CaseBenchTimesAWindowOfTheBedAndKeepsTheBed) {
   std::ofstream(path("other.toml")) << std::string(kTinyCase) + "# another case\n";
   EXPECT_EQ(sift("bench --case other.toml --from-s 0.1 --state-file bed.h5"), 2);  // not its bed
   EXPECT_EQ(bed(), made);
+  // The copies the windows ran on are gone with everything their writers put beside them.
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_NE(e.path().filename().string().rfind(".bench-", 0), 0u) << e.path();
 }
