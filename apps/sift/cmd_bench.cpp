@@ -188,6 +188,9 @@ void run_case(BenchFlags& f) {
   j["deck"] = c.design.name;
   j["from_s"] = from;
   j["window_s"] = f.window_s;
+  // What a run of this case costs per simulated second at this bed: a study's plan (its full run, from an
+  // empty deck, costs less per second until the bed has formed).
+  j["wall_s_per_simulated_s"] = r.wall_time_s / f.window_s;
   if (f.json) {
     std::printf("%s\n", j.dump(2).c_str());
     return;
@@ -197,7 +200,8 @@ void run_case(BenchFlags& f) {
   std::printf("  %.4g particle-steps/s  (%.3g s timed, %lld steps, %lld neighbour builds)\n",
               r.particle_steps_per_s, r.wall_time_s, static_cast<long long>(r.steps),
               static_cast<long long>(r.neighbor_builds));
-  std::printf("  peak memory %.1f MB\n", static_cast<double>(peak_memory_bytes()) / 1e6);
+  std::printf("  %.3g s of wall time per simulated second at this bed; peak memory %.1f MB\n",
+              r.wall_time_s / f.window_s, static_cast<double>(peak_memory_bytes()) / 1e6);
 }
 
 void run(BenchFlags& f) {

@@ -228,8 +228,9 @@ TEST_F(Simulate, CaseBenchTimesAWindowOfTheBedAndKeepsTheBed) {
   ASSERT_EQ(sift(args, &second), 0);
   EXPECT_EQ(bed(), made);
   const auto a = nlohmann::json::parse(first), b = nlohmann::json::parse(second);
-  for (const char* key : {"particle_steps_per_s", "particles", "steps", "threads", "time_step_s",
-                          "wall_time_s", "neighbor_builds", "peak_memory_bytes", "from_s", "window_s"})
+  for (const char* key :
+       {"particle_steps_per_s", "particles", "steps", "threads", "time_step_s", "wall_time_s",
+        "neighbor_builds", "peak_memory_bytes", "from_s", "window_s", "wall_s_per_simulated_s"})
     EXPECT_TRUE(a.contains(key)) << key;
   EXPECT_EQ(a["steps"].get<std::int64_t>(), std::llround(0.12 / a["time_step_s"].get<double>()) -
                                                 std::llround(0.1 / a["time_step_s"].get<double>()));
@@ -237,6 +238,7 @@ TEST_F(Simulate, CaseBenchTimesAWindowOfTheBedAndKeepsTheBed) {
   EXPECT_EQ(a["particles"].get<double>(), b["particles"].get<double>());
   EXPECT_EQ(a["neighbor_builds"], b["neighbor_builds"]);
   EXPECT_GT(a["particle_steps_per_s"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(a["wall_s_per_simulated_s"].get<double>(), a["wall_time_s"].get<double>() / 0.02);
   EXPECT_EQ(a["deck"], "tiny");
   // Without a state file the bed is made in a scratch file and removed.
   ASSERT_EQ(sift("bench --case tiny.toml --from-s 0.02 --window-s 0.005 --json"), 0);
