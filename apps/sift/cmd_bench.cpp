@@ -15,7 +15,7 @@
 
 #include "commands.hpp"
 #include "ranks.hpp"
-#include "run_lock.hpp"
+#include "run_files.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/bench_case.hpp"
@@ -57,21 +57,18 @@ struct CaseBenchResult {
   std::int64_t steps = 0, neighbor_builds = 0, prunings = 0;
 };
 
-// A run file the bench made for itself goes with everything its writer and lock put beside it
-// (RUN.h5.partial, RUN.h5.tmp, RUN.xdmf, RUN.h5.lock; docs/run-file.md).
+// A run file the bench made for itself goes, with what its writer and its lock put beside it.
 struct ScratchRunFile {
-  std::filesystem::path path;
+  std::string path;
   bool active = true;  // false: not the bench's own file, kept
-  explicit ScratchRunFile(std::filesystem::path p, bool own = true) : path(std::move(p)), active(own) {}
+  explicit ScratchRunFile(std::string p, bool own = true) : path(std::move(p)), active(own) {}
   ScratchRunFile(const ScratchRunFile&) = delete;
   ScratchRunFile& operator=(const ScratchRunFile&) = delete;
   ~ScratchRunFile() {
     if (!active) return;
+    core::remove_run_file(path);
     std::error_code ec;
-    for (const char* suffix : {"", ".partial", ".tmp", ".lock"})
-      std::filesystem::remove(path.string() + suffix, ec);
-    std::filesystem::remove(std::filesystem::path(path).replace_extension(".xdmf"), ec);
-    std::filesystem::remove(std::filesystem::path(path).replace_extension(".xdmf").string() + ".tmp", ec);
+    std::filesystem::remove(path + ".lock", ec);
   }
 };
 
@@ -84,8 +81,7 @@ void prepare_bed(const core::Case& c, const std::string& state, double from, int
   double t = 0;
   if (std::filesystem::exists(state)) {
     out = core::RunFileWriter::resume(state);
-    const core::Case saved = core::parse_case(out->case_toml(), state + ":/parameters/case_toml");
-    if (saved.source_text != c.source_text)
+    if (!started_with(*out, c, state))
       throw core::InputError("--state-file", state, "a run file of the case given by --case (it differs)");
     std::int64_t step = 0;
     blob = out->last_checkpoint(&step, &t);
@@ -119,9 +115,8 @@ CaseBenchResult time_window(const core::Case& c, const std::string& state, doubl
   namespace fs = std::filesystem;
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path copy = fs::path(state).parent_path() / (".bench-" + std::to_string(getpid()) + ".h5");
-  const ScratchRunFile removed{copy};  // declared before the writer: removed after it has closed
+  const ScratchRunFile removed{copy.string()};  // declared before the writer: removed after it has closed
   fs::copy_file(state, copy, fs::copy_options::overwrite_existing);
-  lock_run_file(copy.string(), "--state-file");
   auto out = core::RunFileWriter::resume(copy.string());
   std::int64_t step = 0;
   double t = 0;

@@ -23,6 +23,7 @@
 #include "child.hpp"
 #include "commands.hpp"
 #include "json_out.hpp"
+#include "run_files.hpp"
 #include "sift/calibration/optimize.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
@@ -167,8 +168,7 @@ Verify verify(const core::Goal& g, const calibration::OptimizeResult& r, const s
   if (fs::exists(v.run_file)) {
     try {
       const auto w = core::RunFileWriter::resume(v.run_file);
-      resume = core::parse_case(w->case_toml(), v.run_file).source_text ==
-               core::load_case(design_path).source_text;
+      resume = started_with(*w, core::load_case(design_path), v.run_file);
     } catch (const std::exception&) {  // unreadable (cut before its first checkpoint): made again
     }
     if (!resume) {

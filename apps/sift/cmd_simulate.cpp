@@ -12,7 +12,7 @@
 
 #include "commands.hpp"
 #include "ranks.hpp"
-#include "run_lock.hpp"
+#include "run_files.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/screen_simulation.hpp"
@@ -34,7 +34,7 @@ struct SimulateOptions {
 void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport) {
   const bool root = !transport || transport->rank() == 0;
   const int ranks = transport ? transport->size() : 1;
-  // Part 0 alone writes the run file (one writer per file, run_lock.hpp).
+  // Part 0 alone writes the run file (one writer per file, run_files.hpp).
   std::unique_ptr<core::RunFileWriter> out;
   std::vector<std::byte> state;
   bool resuming = false;
@@ -42,9 +42,7 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
     lock_run_file(o.output, "-o");
     if (o.resume && access(o.output.c_str(), F_OK) == 0) {
       out = core::RunFileWriter::resume(o.output);
-      // The run continues the case it was started with; a changed case file would silently mix two runs.
-      const core::Case saved = core::parse_case(out->case_toml(), o.output + ":/parameters/case_toml");
-      if (saved.source_text != c.source_text)
+      if (!started_with(*out, c, o.output))
         throw core::InputError("--resume", o.case_path,
                                "the case the run file was started with (it differs)");
       std::int64_t step = 0;

@@ -338,6 +338,10 @@ void Engine::advance(const RangeTask& after_forces) {
   compute_forces(after_forces);
 }
 
+void Engine::run_task(const RangeTask& task) const {
+  run_ranges(threads_, team_, [&](int t) { task(t, own_begin(t), own_begin(t + 1)); });
+}
+
 void Engine::synchronize() {
   if (synced_ || !forces_valid_) return;
   run_ranges(threads_, team_,
@@ -368,7 +372,7 @@ void Engine::compute_forces_with(const D& deck, const RangeTask& after_forces) {
   run_ranges(threads_, team_, [&](int t) {
     const std::size_t lo = range_begin(t), hi = range_begin(t + 1);
     range_out_[static_cast<std::size_t>(t)].counts = force_pass(scratch_[t], lo, hi, deck, prune_skin);
-    if (after_forces) after_forces(t, std::min(lo, owned_), std::min(hi, owned_));
+    if (after_forces) after_forces(t, own_begin(t), own_begin(t + 1));
   });
   std::int64_t pair_contacts = 0, deck_contacts = 0;
   for (const RangeOut& o : range_out_) {

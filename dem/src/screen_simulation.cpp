@@ -8,7 +8,6 @@
 #include <limits>
 #include <sstream>
 
-#include "range_team.hpp"
 #include "sift/core/contact_time.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/random.hpp"
@@ -580,10 +579,7 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
     }
     if (slabs_) {
       hand_over_attempts();
-      run_ranges(engine_.config().threads, engine_.team_threads(), [&](int range) {
-        observe_range(range, std::min(engine_.slot_range_begin(range), engine_.owned_count()),
-                      std::min(engine_.slot_range_begin(range + 1), engine_.owned_count()));
-      });
+      engine_.run_task(observe);
     }
     take_outflow();
     if (engine_.step_count() % report_every == 0) report();

@@ -531,4 +531,11 @@ const std::string& RunFileWriter::case_toml() const {
   return impl_->case_toml;
 }
 
+void remove_run_file(const std::string& path) {
+  std::error_code ec;
+  for (const std::string& p :
+       {path, path + ".partial", path + ".tmp", xdmf_path_for(path), xdmf_path_for(path) + ".tmp"})
+    fs::remove(p, ec);
+}
+
 }  // namespace sift::core

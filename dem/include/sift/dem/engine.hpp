@@ -12,6 +12,7 @@
 // The force evaluation is two passes, private to the engine: the pair pass (dem/src/pair_pass.hpp) and
 // the deck pass (dem/src/deck_pass.hpp), both resolving contacts in SIMD batches with the one kernel of
 // contact_law.hpp.
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -164,12 +165,12 @@ class Engine {
   /// How often the pruned pair list was made (see EngineConfig::prune_interval).
   std::int64_t prunings() const { return prunings_; }
   std::size_t neighbor_pairs() const { return list_.pairs(); }
-  /// Thread t's slots in the force pass, [slot_range_begin(t), slot_range_begin(t + 1)): balanced at each
-  /// rebuild by each sphere's contacts and list entries. Per-sphere work run on the engine's threads
-  /// (a screen's bookkeeping) runs best on the same ranges: each thread then reads what its own core's
-  /// cache holds from the force pass. (Ranges cut for the bookkeeping's own balance were better balanced
-  /// and measured ~4 % slower at 2 threads, docs/performance.md.)
-  std::size_t slot_range_begin(int t) const { return range_begin(t); }
+  /// Runs `task` on every slot range of the force pass between steps, on the step's team of threads,
+  /// with the ranges and bounds step() gives it (for a caller that cannot run it inside the step: a
+  /// decomposed screen hands attempt states over first). Each thread then reads what its own core's cache
+  /// holds from the force pass (ranges cut for the bookkeeping's own balance measured ~4 % slower at 2
+  /// threads, docs/performance.md).
+  void run_task(const RangeTask& task) const;
   /// OS threads running the ranges in the last step (the pacer's choice, EngineConfig::team_threads), and
   /// how many steps ran on all config().threads of them.
   int team_threads() const { return team_; }
@@ -218,6 +219,8 @@ class Engine {
                : even_begin(t);
   }
   std::size_t even_begin(int t) const { return owned_ * t / threads_; }
+  // Where range t's own spheres begin: a RangeTask's bounds (the ghosts, after owned_, are not its).
+  std::size_t own_begin(int t) const { return std::min(range_begin(t), owned_); }
   void rebuild_decomposed(bool carry_list = true);
   void set_heaviest();
   void set_ranges();

@@ -78,6 +78,10 @@ RunData read_run(const std::string& path, std::optional<double> steady_from_s = 
 /// tables: what a study polls to follow its runs. InputError when the file cannot be opened.
 double last_checkpoint_time(const std::string& path);
 
+/// Removes a run file and what its writer keeps beside it (RUN.h5.partial, RUN.h5.tmp, RUN.xdmf and its
+/// .tmp): for run files a command made for itself. Missing files are no error.
+void remove_run_file(const std::string& path);
+
 /// The name a run's design goes by in fits and reports: the case's deck name, or else the file's stem.
 std::string design_label(const RunData& run, const std::string& source);
 

@@ -1,0 +1,33 @@
+#pragma once
+// What the commands that write run files share. One writer per run file: `sift simulate`, a study's runs
+// and `sift bench --case` take an exclusive lock on RUN.lock before they open RUN (a second writer would
+// interleave two histories in it; the lock goes with the process, so a killed writer releases it). And a
+// run file continues only the case it was started with (another case would silently mix two runs).
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <string>
+
+#include "sift/core/case.hpp"
+#include "sift/core/errors.hpp"
+#include "sift/io/case.hpp"
+#include "sift/io/run_file.hpp"
+
+namespace sift::app {
+
+/// Locks `run_file` for this process (held until it exits); `flag` names the option that gave the path.
+inline void lock_run_file(const std::string& run_file, const std::string& flag) {
+  const std::string lock_path = run_file + ".lock";
+  const int fd = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
+  if (fd < 0) throw core::InputError(flag, run_file, "a path in a writable directory");
+  if (flock(fd, LOCK_EX | LOCK_NB) != 0)
+    throw core::InputError(flag, run_file, "a run file no other sift process is writing (it is locked)");
+}
+
+/// Whether the run file `w` (read from `path`) was started with case `c`: the same case text.
+inline bool started_with(const core::RunFileWriter& w, const core::Case& c, const std::string& path) {
+  return core::parse_case(w.case_toml(), path + ":/parameters/case_toml").source_text == c.source_text;
+}
+
+}  // namespace sift::app
