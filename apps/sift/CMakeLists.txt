@@ -11,13 +11,11 @@ add_executable(sift
   cmd_study.cpp
   cmd_explore.cpp
   cmd_optimize.cpp
-  run_json.cpp
   ranks.cpp
-  child.cpp
 )
 target_link_libraries(sift PRIVATE sift_dem sift_io sift_stats sift_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_libraries(sift PRIVATE sift_calibration sift_models)
-target_link_libraries(sift PRIVATE sift_report)
+target_link_libraries(sift PRIVATE sift_report sift_workflows)
 if(SIFT_MPI)
   # Studies over MPI ranks (apps/sift/ranks.hpp); the engine itself stays MPI-free.
   target_link_libraries(sift PRIVATE MPI::MPI_CXX)

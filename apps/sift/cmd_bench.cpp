@@ -15,13 +15,13 @@
 
 #include "commands.hpp"
 #include "ranks.hpp"
-#include "run_files.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/bench_case.hpp"
 #include "sift/dem/screen_simulation.hpp"
 #include "sift/io/case.hpp"
 #include "sift/io/run_file.hpp"
+#include "sift/workflows/run_files.hpp"
 
 namespace sift::app {
 namespace {
@@ -81,7 +81,7 @@ void prepare_bed(const core::Case& c, const std::string& state, double from, int
   double t = 0;
   if (std::filesystem::exists(state)) {
     out = core::RunFileWriter::resume(state);
-    if (!started_with(*out, c, state))
+    if (!workflows::started_with(*out, c, state))
       throw core::InputError("--state-file", state, "a run file of the case given by --case (it differs)");
     std::int64_t step = 0;
     blob = out->last_checkpoint(&step, &t);
@@ -161,7 +161,7 @@ void run_case(BenchFlags& f) {
       scratch ? (fs::temp_directory_path() / ("sift-bench-" + std::to_string(getpid()) + ".h5")).string()
               : f.o.state_file;
   const ScratchRunFile cleanup{state, scratch};
-  lock_run_file(state, "--state-file");
+  workflows::lock_run_file(state, "--state-file");
   const bool tty = isatty(2) != 0;
   if (scratch && tty && from > 0)
     std::fprintf(stderr, "sift bench: no --state-file, so the bed is simulated up to t = %.3f s first\n",

@@ -1,52 +1,25 @@
 // sift optimize GOAL.toml [-o DESIGN.toml] [--json] [--verify [--verify-end-time S] [--threads N]]: the
-// aperture (a_x, a_y and the bars by the goal's rule) that meets a target according to a fitted model
-// (calibration/optimize.hpp), written as a case file: the goal's case with its [deck] geometry replaced.
-// --verify runs the DEM of that case (a `sift simulate` child process, as `sift study` runs its cases) and
-// compares the simulated passings with the prediction's intervals.
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <chrono>
+// aperture that meets a target according to a fitted model, written as a case file, and with --verify the
+// DEM of that case compared with the prediction's intervals (sift/workflows/optimize.hpp). This file parses
+// the flags, calls the workflow and prints its result.
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 #include <string>
-#include <vector>
 
-#include "child.hpp"
 #include "commands.hpp"
-#include "json_out.hpp"
-#include "run_files.hpp"
-#include "sift/calibration/optimize.hpp"
-#include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
-#include "sift/io/case.hpp"
-#include "sift/io/goal.hpp"
-#include "sift/io/run_file.hpp"
-#include "sift/process_models/partition.hpp"
-#include "sift/stats/attempt_stats.hpp"
+#include "sift/workflows/optimize.hpp"
 
 namespace sift::app {
 namespace {
 
-namespace fs = std::filesystem;
 using core::units::to_mm;
-using nlohmann::json;
-
-struct OptimizeOptions {
-  std::string goal_path, output;
-  bool json = false;
-  bool verify = false;
-  std::optional<double> verify_end_time;
-  std::optional<int> threads;
-};
+using workflows::design_text;
+using workflows::predicted_text;
+using workflows::target_text;
 
 std::string fmt(double x, const char* spec = "%.4g") {
   if (!std::isfinite(x)) return "-";
@@ -59,269 +32,12 @@ std::string interval(double lo, double hi, const char* spec = "%.4g") {
   return "[" + fmt(lo, spec) + ", " + fmt(hi, spec) + "]";
 }
 
-std::string target_text(const core::Goal& g) {
-  if (g.target == core::GoalTarget::kD50) return "d50 = " + fmt(to_mm(g.d50), "%.6g") + " mm";
-  return "largest recovery of the classes below " + fmt(to_mm(g.cut), "%.6g") + " mm with at most " +
-         fmt(100 * g.max_misplaced, "%.6g") + " % of the " + fmt(to_mm(g.near_size), "%.6g") +
-         " mm class misplaced to the undersize";
-}
-
-std::string predicted_text(const core::Goal& g, const calibration::OptimizeResult& r) {
-  if (!r.bands.has_bands) {
-    const std::string none = " (no interval: the fit has no usable covariance)";
-    if (g.target == core::GoalTarget::kD50) return "d50 " + fmt(to_mm(r.target.value), "%.4f") + " mm" + none;
-    return "recovery " + fmt(100 * r.target.value, "%.2f") + " %, misplaced " +
-           fmt(100 * r.misplaced.value, "%.2f") + " % (limit " + fmt(100 * g.max_misplaced, "%.4g") + " %)" +
-           none;
-  }
-  if (g.target == core::GoalTarget::kD50)
-    return "d50 " + fmt(to_mm(r.target.value), "%.4f") + " mm, 95 % interval " +
-           interval(to_mm(r.target.low), to_mm(r.target.high), "%.4f") + " mm";
-  return "recovery " + fmt(100 * r.target.value, "%.2f") + " %, 95 % interval " +
-         interval(100 * r.target.low, 100 * r.target.high, "%.2f") + " %; misplaced " +
-         fmt(100 * r.misplaced.value, "%.2f") + " % " +
-         interval(100 * r.misplaced.low, 100 * r.misplaced.high, "%.2f") + " (limit " +
-         fmt(100 * g.max_misplaced, "%.4g") + " %)";
-}
-
-std::string design_text(const core::ScreenDesign& d) {
-  return "a_x " + fmt(to_mm(d.aperture_x), "%.5g") + " mm, a_y " + fmt(to_mm(d.aperture_y), "%.5g") +
-         " mm, b_x " + fmt(to_mm(d.bar_x), "%.5g") + " mm, b_y " + fmt(to_mm(d.bar_y), "%.5g") +
-         " mm, width " + fmt(to_mm(d.width), "%.5g") + " mm, open area " + fmt(d.open_area(), "%.4f") +
-         ", a_y/a_x " + fmt(d.shape_ratio(), "%.4g");
-}
-
-std::string default_output(const std::string& goal_path) {
-  return fs::path(goal_path).stem().string() + "-design.toml";
-}
-
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw core::InputError("-o", path, "a path in a writable directory");
-    out << text;
-    if (!out) throw core::RuntimeFailure("sift optimize: cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
-}
-
-std::string tail(const std::string& path, std::size_t chars) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string s = ss.str();
-  return s.size() > chars ? s.substr(s.size() - chars) : s;
-}
-
-/// Runs `sift simulate CASE -o RUN --quiet` as a child process (output to LOG) and waits for it.
-void simulate(const std::string& case_path, const std::string& h5, const std::string& log,
-              std::optional<double> end_time, std::optional<int> threads, bool resume) {
-  std::vector<std::string> args{"simulate", case_path, "-o", h5, "--quiet"};
-  if (resume) args.push_back("--resume");
-  if (end_time) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", *end_time);
-    args.insert(args.end(), {"--end-time", buf});
-  }
-  if (threads) args.insert(args.end(), {"--threads", std::to_string(*threads)});
-  const pid_t pid = spawn_sift(args, log, false);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw core::RuntimeFailure("sift optimize --verify: lost the sift simulate child");
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw core::RuntimeFailure("sift optimize --verify: sift simulate " + case_path + " failed (" +
-                               (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
-                                                  : "signal " + std::to_string(WTERMSIG(status))) +
-                               "); " + log + " ends:\n" + tail(log, 2000));
-}
-
-struct VerifyClass {
-  double diameter = 0;
-  calibration::Band predicted;  // fraction
-  double simulated = 0;         // fraction
-  core::Interval simulated_ci;
-  bool inside = false;   // the DEM value inside the prediction's interval
-  bool overlap = false;  // the DEM's own interval overlaps the prediction's
-};
-
-struct Verify {
-  std::string run_file, log;
-  double end_time_s = 0, steady_from_s = 0;
-  std::vector<VerifyClass> classes;
-  double simulated_target = 0;  // d50 (m) or recovery (fraction) of the DEM run
-  bool target_inside = false;
-};
-
-Verify verify(const core::Goal& g, const calibration::OptimizeResult& r, const std::string& design_path,
-              const OptimizeOptions& o) {
-  Verify v;
-  const fs::path p(design_path);
-  v.run_file = (p.parent_path() / (p.stem().string() + ".h5")).string();
-  v.log = (p.parent_path() / (p.stem().string() + ".verify.log")).string();
-  // A run of this very design (the same case text: a rerun of the same goal writes the same design)
-  // left by a killed --verify resumes from its last checkpoint. A run of another design (the goal or the
-  // fit changed, and with it the optimum) is kept as DESIGN.h5.previous, not deleted: it may be hours of
-  // DEM, and it is still a run of the design its case text names.
-  bool resume = false;
-  if (fs::exists(v.run_file)) {
-    try {
-      const auto w = core::RunFileWriter::resume(v.run_file);
-      resume = started_with(*w, core::load_case(design_path), v.run_file);
-    } catch (const std::exception&) {  // unreadable (cut before its first checkpoint): made again
-    }
-    if (!resume) {
-      std::error_code ec;
-      fs::rename(v.run_file, v.run_file + ".previous", ec);
-      if (ec)
-        fs::remove(v.run_file);
-      else
-        std::fprintf(stderr, "sift optimize --verify: %s is a run of another design: kept as %s.previous\n",
-                     v.run_file.c_str(), v.run_file.c_str());
-    }
-  }
-  if (resume) std::fprintf(stderr, "sift optimize --verify: resuming %s\n", v.run_file.c_str());
-  simulate(design_path, v.run_file, v.log, o.verify_end_time, o.threads, resume);
-  const core::RunData run = core::read_run(v.run_file);
-  v.end_time_s = run.end_time_s;
-  v.steady_from_s = run.config.run.steady_from_s;
-  const auto& pred = r.bands;
-  for (std::size_t k = 0; k < run.passing.classes.size(); ++k) {
-    const auto& c = run.passing.classes[k];
-    VerifyClass vc;
-    vc.diameter = c.diameter;
-    vc.predicted = pred.classes.at(k).passing;
-    vc.simulated = c.fraction_passing;
-    vc.simulated_ci =
-        core::dispersed_wilson_interval(c.fraction_passing, core::binomial_trials(c), c.dispersion);
-    vc.inside = vc.predicted.low <= vc.simulated && vc.simulated <= vc.predicted.high;
-    vc.overlap = vc.simulated_ci.low <= vc.predicted.high && vc.predicted.low <= vc.simulated_ci.high;
-    v.classes.push_back(vc);
-  }
-  if (g.target == core::GoalTarget::kD50) {
-    const auto d = run.config.feed.diameters();
-    v.simulated_target = process_models::partition_size(d, run.passing.partition_to_oversize(), 0.5);
-  } else {
-    v.simulated_target = calibration::undersize_recovery(run.passing, run.config.feed, g.undersize_classes);
-  }
-  v.target_inside = r.target.low <= v.simulated_target && v.simulated_target <= r.target.high;
-  return v;
-}
-
-/// An interval's end: null when the fit gave no intervals (no usable covariance).
-json ci(double x, bool intervals) {
-  return intervals ? number(x) : json(nullptr);
-}
-
-json target_json(const core::Goal& g, const calibration::OptimizeResult& r) {
-  const bool iv = r.bands.has_bands;
-  if (g.target == core::GoalTarget::kD50)
-    return {{"kind", "d50"},
-            {"goal_mm", to_mm(g.d50)},
-            {"predicted_mm", number(to_mm(r.target.value))},
-            {"ci_low_mm", ci(to_mm(r.target.low), iv)},
-            {"ci_high_mm", ci(to_mm(r.target.high), iv)}};
-  return {{"kind", "recovery"},
-          {"cut_mm", to_mm(g.cut)},
-          {"near_size_mm", to_mm(g.near_size)},
-          {"max_misplaced_percent", 100 * g.max_misplaced},
-          {"predicted_percent", number(100 * r.target.value)},
-          {"ci_low_percent", ci(100 * r.target.low, iv)},
-          {"ci_high_percent", ci(100 * r.target.high, iv)},
-          {"misplaced_percent", number(100 * r.misplaced.value)},
-          {"misplaced_ci_low_percent", ci(100 * r.misplaced.low, iv)},
-          {"misplaced_ci_high_percent", ci(100 * r.misplaced.high, iv)}};
-}
-
-json result_json(const core::Goal& g, const calibration::CalibratedModel& m,
-                 const calibration::OptimizeResult& r, const std::string& design_path,
-                 const std::optional<Verify>& v, double total_wall_s) {
-  const auto& d = r.design;
-  json design = {{"name", d.name},
-                 {"aperture_x_mm", to_mm(d.aperture_x)},
-                 {"aperture_y_mm", to_mm(d.aperture_y)},
-                 {"bar_x_mm", to_mm(d.bar_x)},
-                 {"bar_y_mm", to_mm(d.bar_y)},
-                 {"width_mm", to_mm(d.width)},
-                 {"pitches_across", std::lround(d.width / d.pitch_x())},
-                 {"open_area", d.open_area()},
-                 {"shape_ratio", d.shape_ratio()},
-                 {"feed_rate_kg_s", r.feed.mass_rate_kg_s},
-                 {"bar_rule", g.bar_rule == core::BarRule::kProportional ? "proportional" : "kept-side"},
-                 {"kept_side", g.keep_side ? json(std::string(1, g.keep_side)) : json(nullptr)}};
-  json classes = json::array();
-  const auto& b = r.bands;
-  for (std::size_t k = 0; k < b.prediction.classes.size(); ++k) {
-    const auto& c = b.prediction.classes[k];
-    json cj = {{"diameter_mm", to_mm(c.diameter)},
-               {"percent_passing", 100 * c.fraction_passing},
-               {"percent_passing_ci_low", ci(100 * b.classes[k].passing.low, b.has_bands)},
-               {"percent_passing_ci_high", ci(100 * b.classes[k].passing.high, b.has_bands)}};
-    if (g.target == core::GoalTarget::kRecovery) {
-      cj["undersize"] = k < g.undersize_classes;
-      cj["near_size"] = k == g.near_class;
-    }
-    classes.push_back(std::move(cj));
-  }
-  const auto s =
-      process_models::summarize_partition(g.base.feed.diameters(), b.prediction.partition_to_oversize());
-  json j = {{"goal", g.origin},
-            {"fit", m.fit_path},
-            {"case", g.case_path},
-            {"model", m.model.name},
-            {"target", target_json(g, r)},
-            {"design", design},
-            {"design_file", design_path},
-            {"classes", classes},
-            {"intervals", b.has_bands},
-            {"d50_mm", number(to_mm(s.d50))},
-            {"d50_mm_ci_low", ci(to_mm(b.d50.low), b.has_bands)},
-            {"d50_mm_ci_high", ci(to_mm(b.d50.high), b.has_bands)},
-            {"ep_mm", number(to_mm(s.ep))},
-            {"ep_mm_ci_low", ci(to_mm(b.ep.low), b.has_bands)},
-            {"ep_mm_ci_high", ci(to_mm(b.ep.high), b.has_bands)},
-            {"algorithm", r.algorithm},
-            {"evaluations", r.evaluations},
-            {"wall_s", r.wall_s},
-            {"total_wall_s", total_wall_s}};
-  if (!v) {
-    j["verify"] = nullptr;
-    return j;
-  }
-  json vc = json::array();
-  int inside = 0;
-  for (const auto& c : v->classes) {
-    inside += c.inside;
-    vc.push_back({{"diameter_mm", to_mm(c.diameter)},
-                  {"predicted_percent", 100 * c.predicted.value},
-                  {"predicted_ci_low", ci(100 * c.predicted.low, b.has_bands)},
-                  {"predicted_ci_high", ci(100 * c.predicted.high, b.has_bands)},
-                  {"simulated_percent", 100 * c.simulated},
-                  {"simulated_ci_low", number(100 * c.simulated_ci.low)},
-                  {"simulated_ci_high", number(100 * c.simulated_ci.high)},
-                  {"inside", c.inside},
-                  {"intervals_overlap", c.overlap}});
-  }
-  json vj = {{"run_file", v->run_file},
-             {"log", v->log},
-             {"end_time_s", v->end_time_s},
-             {"steady_from_s", v->steady_from_s},
-             {"classes", vc},
-             {"inside_count", inside},
-             {"class_count", v->classes.size()},
-             {"target_inside", v->target_inside}};
-  if (g.target == core::GoalTarget::kD50)
-    vj["simulated_d50_mm"] = number(to_mm(v->simulated_target));
-  else
-    vj["simulated_recovery_percent"] = number(100 * v->simulated_target);
-  j["verify"] = vj;
-  return j;
-}
-
-void print_result(const core::Goal& g, const calibration::CalibratedModel& m,
-                  const calibration::OptimizeResult& r, const std::string& design_path,
-                  const std::optional<Verify>& v) {
+void print_result(const workflows::OptimizeOutcome& out) {
+  const core::Goal& g = out.goal;
+  const calibration::CalibratedModel& m = out.model;
+  const calibration::OptimizeResult& r = out.result;
+  const std::string& design_path = out.design_path;
+  const std::optional<workflows::Verification>& v = out.verify;
   std::printf("sift optimize %s: %s\nmodel %s (%s)\n", g.origin.c_str(), target_text(g).c_str(),
               m.model.name.c_str(), m.fit_path.c_str());
   std::printf("design: %s\n", design_text(r.design).c_str());
@@ -360,65 +76,39 @@ void print_result(const core::Goal& g, const calibration::CalibratedModel& m,
   }
 }
 
-void run_optimize(const OptimizeOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const core::Goal g = core::load_goal(o.goal_path);
-  if (o.threads && (*o.threads < 1 || *o.threads > 1024))
-    throw core::InputError("--threads", std::to_string(*o.threads), "[1, 1024]");
-  if (o.verify_end_time) {
-    const double lo = g.base.run.steady_from_s;
-    if (!(*o.verify_end_time > lo && *o.verify_end_time <= 1e6))
-      throw core::InputError("--verify-end-time", fmt(*o.verify_end_time, "%.10g"),
-                             "(" + fmt(lo, "%.10g") + ", 1e6] s: after the case's run.steady_from_s");
-    if (!o.verify)
-      throw core::InputError("--verify-end-time", fmt(*o.verify_end_time, "%.10g"), "only with --verify");
-  }
-  calibration::CalibratedModel m;
-  try {
-    m = calibration::load_calibrated_model(g.fit_path);
-  } catch (const core::InputError& e) {
-    throw core::InputError("goal.fit (" + g.fit_path + ")", e.what(), "a fit file written by sift fit");
-  }
-  const auto r = calibration::optimize_design(g, m);
-  const std::string design_path = o.output.empty() ? default_output(o.goal_path) : o.output;
+struct OptimizeFlags {
+  workflows::OptimizeOptions run;
+  bool json = false;
+};
 
-  std::string comment = "Written by sift optimize from the goal " + g.origin + ": " + target_text(g) + ".\n";
-  comment +=
-      "Model " + m.model.name + " fitted in " + m.fit_path + "; predicted " + predicted_text(g, r) + ".\n";
-  comment += "Design: " + design_text(r.design) + " (bar rule " +
-             (g.bar_rule == core::BarRule::kProportional ? "proportional" : "kept-side") + ").\n";
-  comment += "Everything else is the case " + g.case_path + "; each replaced line says what it was.\n";
-  const std::optional<double> rate = g.feed_rate == core::FeedRateRule::kPerWidth
-                                         ? std::optional<double>(r.feed.mass_rate_kg_s)
-                                         : std::nullopt;
-  write_atomically(design_path, core::case_text_with_design(g.base.source_text, r.design, rate, comment));
-
-  std::optional<Verify> v;
-  if (o.verify) v = verify(g, r, design_path, o);
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (o.json)
-    std::printf("%s\n", result_json(g, m, r, design_path, v, total).dump(2).c_str());
+void optimize(const OptimizeFlags& f) {
+  workflows::OptimizeOptions o = f.run;
+  o.sift_executable = "/proc/self/exe";  // the --verify run is a child of this same binary
+  const workflows::OptimizeOutcome out = workflows::run_optimize(o);
+  if (f.json)
+    std::printf("%s\n", workflows::optimize_json(out).dump(2).c_str());
   else
-    print_result(g, m, r, design_path, v);
+    print_result(out);
 }
 
 }  // namespace
 
 void add_optimize_command(CLI::App& app) {
-  auto o = std::make_shared<OptimizeOptions>();
+  auto f = std::make_shared<OptimizeFlags>();
+  auto* o = &f->run;
   auto* c = app.add_subcommand(
       "optimize", "Find the aperture that meets a target by a fitted model; write it as a case file");
   c->add_option("goal", o->goal_path, "goal file (TOML): [goal] fit, case, target; [constraints]")
       ->required();
   c->add_option("-o,--output", o->output,
                 "case file of the design to write (default: GOAL-design.toml here)");
-  c->add_flag("--json", o->json, "print one JSON document");
+  c->add_flag("--json", f->json, "print one JSON document");
   c->add_flag("--verify", o->verify,
               "run the DEM of the design (sift simulate) and compare with the prediction");
   c->add_option("--verify-end-time", o->verify_end_time,
                 "simulated time of the --verify run (s; default the case's)");
   c->add_option("--threads", o->threads, "threads of the --verify run (default: sift simulate's)");
-  c->callback([o] { run_optimize(*o); });
+  c->callback([f] { optimize(*f); });
 }
 
 }  // namespace sift::app

@@ -12,12 +12,12 @@
 
 #include "commands.hpp"
 #include "ranks.hpp"
-#include "run_files.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/dem/screen_simulation.hpp"
 #include "sift/io/case.hpp"
 #include "sift/io/run_file.hpp"
+#include "sift/workflows/run_files.hpp"
 
 namespace sift::app {
 namespace {
@@ -34,15 +34,15 @@ struct SimulateOptions {
 void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport) {
   const bool root = !transport || transport->rank() == 0;
   const int ranks = transport ? transport->size() : 1;
-  // Part 0 alone writes the run file (one writer per file, run_files.hpp).
+  // Part 0 alone writes the run file (one writer per file, sift/workflows/run_files.hpp).
   std::unique_ptr<core::RunFileWriter> out;
   std::vector<std::byte> state;
   bool resuming = false;
   if (root) {
-    lock_run_file(o.output, "-o");
+    workflows::lock_run_file(o.output, "-o");
     if (o.resume && access(o.output.c_str(), F_OK) == 0) {
       out = core::RunFileWriter::resume(o.output);
-      if (!started_with(*out, c, o.output))
+      if (!workflows::started_with(*out, c, o.output))
         throw core::InputError("--resume", o.case_path,
                                "the case the run file was started with (it differs)");
       std::int64_t step = 0;

@@ -1,38 +1,15 @@
 #pragma once
-// JSON pieces shared by the commands: one spelling of every key that two commands print.
-#include <cmath>
-#include <nlohmann/json.hpp>
-#include <span>
-#include <string>
-#include <vector>
-
-#include "sift/calibration/data_set.hpp"
-#include "sift/core/hazard.hpp"
-#include "sift/io/run_file.hpp"
-#include "sift/stats/attempt_stats.hpp"
+// JSON pieces shared by the commands: the run JSON of the workflows library (sift/workflows/run_json.hpp,
+// its one implementation), under the names the commands have always called it by.
+#include "sift/workflows/run_json.hpp"
 
 namespace sift::app {
 
-/// Undefined statistics are NaN inside; JSON has no NaN, so they print as null.
-inline nlohmann::json number(double x) {
-  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
-}
-
-/// A life table of attempts: [{attempt, at_risk, passes, hazard, ci_low, ci_high}, ...].
-nlohmann::json hazard_json(std::span<const core::HazardRow> rows);
-
-/// The checks of a run's steady window (core::check_window with its default 5 % and 2,000).
-nlohmann::json window_json(const core::WindowChecks& w);
-
-/// The per-class statistics of one run, as `sift attempts --json` prints them (run_file left null).
-nlohmann::json run_json(const core::RunData& r);
-
-/// The run back from what run_json() wrote (with its case_toml and run_summary): what a study analyses
-/// once the run file itself is gone (run files stay on the machine that ran them; summaries are small).
-core::RunData run_from_json(const nlohmann::json& j, const std::string& origin);
-/// The data sets of one input file of `sift fit` and `sift explore`: a summary that `sift study` or
-/// `sift explore` wrote (`summaries/NAME.json`, what `sift attempts --json` prints), or anything
-/// calibration::load_inputs reads (run file, measured CSV, passage probe JSON).
-std::vector<calibration::DesignData> load_data_file(const std::string& path);
+using workflows::hazard_json;
+using workflows::load_data_file;
+using workflows::number;
+using workflows::run_from_json;
+using workflows::run_json;
+using workflows::window_json;
 
 }  // namespace sift::app

@@ -1,4 +1,4 @@
-#include "child.hpp"
+#include "sift/workflows/child.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -7,9 +7,13 @@
 
 extern char** environ;
 
-namespace sift::app {
+namespace sift::workflows {
 
-pid_t spawn_sift(const std::vector<std::string>& args, const std::string& log, bool append) {
+pid_t spawn_sift(const std::string& executable, const std::vector<std::string>& args, const std::string& log,
+                 bool append) {
+  if (executable.empty())
+    throw core::RuntimeFailure("cannot start sift " + (args.empty() ? std::string() : args[0]) +
+                               ": no sift executable given");
   std::vector<std::string> all{"sift"};
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -21,7 +25,8 @@ pid_t spawn_sift(const std::vector<std::string>& args, const std::string& log, b
                                    0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
   // A child is a process of its own, not one more rank: under `mpirun` the launcher's variables (Open MPI's
-  // OMPI_*, PMIx's PMIX_*) would make a `sift simulate` child join the parent's MPI job (ranks.hpp).
+  // OMPI_*, PMIx's PMIX_*) would make a `sift simulate` child join the parent's MPI job
+  // (apps/sift/ranks.hpp).
   std::vector<std::string> env_text;
   for (char** e = environ; *e; ++e) {
     const std::string v = *e;
@@ -32,10 +37,10 @@ pid_t spawn_sift(const std::vector<std::string>& args, const std::string& log, b
   for (auto& v : env_text) envp.push_back(v.data());
   envp.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), envp.data());
+  const int rc = posix_spawn(&pid, executable.c_str(), &fa, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw core::RuntimeFailure("cannot start sift " + (args.empty() ? std::string() : args[0]));
   return pid;
 }
 
-}  // namespace sift::app
+}  // namespace sift::workflows

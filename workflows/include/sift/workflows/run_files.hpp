@@ -1,5 +1,5 @@
 #pragma once
-// What the commands that write run files share. One writer per run file: `sift simulate`, a study's runs
+// What the programs that write run files share. One writer per run file: `sift simulate`, a study's runs
 // and `sift bench --case` take an exclusive lock on RUN.lock before they open RUN (a second writer would
 // interleave two histories in it; the lock goes with the process, so a killed writer releases it). And a
 // run file continues only the case it was started with (another case would silently mix two runs).
@@ -14,7 +14,7 @@
 #include "sift/io/case.hpp"
 #include "sift/io/run_file.hpp"
 
-namespace sift::app {
+namespace sift::workflows {
 
 /// Locks `run_file` for this process (held until it exits); `flag` names the option that gave the path.
 inline void lock_run_file(const std::string& run_file, const std::string& flag) {
@@ -30,4 +30,4 @@ inline bool started_with(const core::RunFileWriter& w, const core::Case& c, cons
   return core::parse_case(w.case_toml(), path + ":/parameters/case_toml").source_text == c.source_text;
 }
 
-}  // namespace sift::app
+}  // namespace sift::workflows

@@ -1,16 +1,17 @@
-// The JSON of a run's statistics (json_out.hpp).
+// The JSON of a run's statistics (sift/workflows/run_json.hpp).
+#include "sift/workflows/run_json.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
-#include "json_out.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
 #include "sift/io/case.hpp"
 #include "sift/stats/attempt_stats.hpp"
 
-namespace sift::app {
+namespace sift::workflows {
 
 nlohmann::json hazard_json(std::span<const core::HazardRow> rows) {
   nlohmann::json a = nlohmann::json::array();
@@ -197,4 +198,4 @@ std::vector<calibration::DesignData> load_data_file(const std::string& path) {
   return calibration::load_inputs({path});
 }
 
-}  // namespace sift::app
+}  // namespace sift::workflows
