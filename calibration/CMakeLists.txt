@@ -7,6 +7,7 @@ add_library(sift_calibration
   src/fit_file.cpp
   src/bands.cpp
   src/optimize.cpp
+  src/determination.cpp
 )
 target_include_directories(sift_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_calibration

@@ -6,6 +6,7 @@ add_library(sift_core
   src/cpu.cpp
   src/explore.cpp
   src/goal.cpp
+  src/paths.cpp
   src/screen_design.cpp
 )
 target_include_directories(sift_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

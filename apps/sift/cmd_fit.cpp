@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "json_out.hpp"
 #include "sift/calibration/data_set.hpp"
+#include "sift/calibration/determination.hpp"
 #include "sift/calibration/fit.hpp"
 #include "sift/calibration/fit_file.hpp"
 #include "sift/core/errors.hpp"
@@ -77,11 +78,21 @@ void print_table(const calibration::FitResult& f) {
               fmt(f.aic, "%.2f").c_str());
   std::printf("%-30s %12s %12s %27s %s\n", "parameter", "value", "std error",
               (fmt(100.0 * f.confidence, "%.0f") + "% interval").c_str(), "unit");
+  int undetermined = 0;
   for (const auto& p : f.parameters) {
     const std::string ci = "[" + fmt(p.ci_low, "%.5g") + ", " + fmt(p.ci_high, "%.5g") + "]";
-    std::printf("%-30s %12s %12s %27s %s\n", p.descriptor.name.c_str(), fmt(p.value, "%.5g").c_str(),
-                fmt(p.std_error, "%.3g").c_str(), ci.c_str(), p.descriptor.unit.c_str());
+    const auto det = calibration::assess_parameter(p.descriptor, p.value, p.std_error, p.ci_low, p.ci_high);
+    const std::string mark =
+        det.determined() ? "" : "   NOT DETERMINED: " + calibration::describe_flags(det.flags);
+    undetermined += det.determined() ? 0 : 1;
+    std::printf("%-30s %12s %12s %27s %s%s\n", p.descriptor.name.c_str(), fmt(p.value, "%.5g").c_str(),
+                fmt(p.std_error, "%.3g").c_str(), ci.c_str(), p.descriptor.unit.c_str(), mark.c_str());
   }
+  if (undetermined > 0)
+    std::printf(
+        "warning: %d parameter(s) not determined by the data: their values are not results "
+        "(docs/models.md, \"Parameters the data do not determine\")\n",
+        undetermined);
   if (!f.identifiable) std::printf("warning: the data do not determine all parameters (singular Jacobian)\n");
   if (!f.leave_one_out.empty()) {
     std::printf("\nleave one design out (refit without it, predict it): RMSE of %% passing per class\n");
@@ -117,7 +128,7 @@ void run_fit(const FitOptions& o) {
     throw core::InputError("--global", o.global, "direct-l or mlsl");
   }
   const auto fit = calibration::fit_model(model, data, fo);
-  const auto file = calibration::fit_file_json(fit, data);
+  const auto file = calibration::fit_file_json(fit, data, o.output);
   {
     std::ofstream out(o.output, std::ios::binary | std::ios::trunc);
     if (!out) throw core::InputError("-o", o.output, "a writable path");

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "sift/calibration/determination.hpp"
 #include "sift/core/errors.hpp"
+#include "sift/core/paths.hpp"
 #include "sift/core/units.hpp"
 
 namespace sift::calibration {
@@ -50,6 +52,10 @@ json fit_to_json(const FitResult& fit) {
                                  {"ci_low", number(p.ci_low)}, {"ci_high", number(p.ci_high)},
                                  {"unit", p.descriptor.unit},  {"lower", p.descriptor.lower},
                                  {"upper", p.descriptor.upper}};
+    // Keys added with the flags (docs/models.md, "Parameters the data do not determine").
+    const auto det = assess_parameter(p.descriptor, p.value, p.std_error, p.ci_low, p.ci_high);
+    params[p.descriptor.name]["determined"] = det.determined();
+    params[p.descriptor.name]["flags"] = det.flags;
   }
   json terms = json::array();
   if (fit.terms.overall) terms.push_back("overall");
@@ -97,7 +103,7 @@ json fit_to_json(const FitResult& fit) {
           {"leave_one_out", loo}};
 }
 
-json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data) {
+json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data, const std::string& fit_path) {
   json j = fit_to_json(fit);
   j["sift_version"] = SIFT_VERSION;
   json designs = json::array();
@@ -110,7 +116,7 @@ json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data) {
       classes.push_back(cj);
     }
     json dj = {{"design", d.name},
-               {"source", d.source},
+               {"source", core::path_relative_to_file(d.source, fit_path)},
                {"aperture_x_mm", to_mm(d.design.aperture_x)},
                {"aperture_y_mm", to_mm(d.design.aperture_y)},
                {"bar_x_mm", to_mm(d.design.bar_x)},

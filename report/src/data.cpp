@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "sift/calibration/determination.hpp"
 #include "sift/calibration/fit_file.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
@@ -82,9 +83,15 @@ FitReport parse_fit(const std::string& text, const std::string& source) {
   for (const auto& d : f.entry.parameters) {
     const std::string field = source + ": parameters." + d.name;
     const json& p = params[d.name];
-    f.parameters.push_back({d.name, d.unit, optional_number(p, "value", field),
-                            optional_number(p, "std_error", field), optional_number(p, "ci_low", field),
-                            optional_number(p, "ci_high", field)});
+    FitParameter fp{d.name,
+                    d.unit,
+                    optional_number(p, "value", field),
+                    optional_number(p, "std_error", field),
+                    optional_number(p, "ci_low", field),
+                    optional_number(p, "ci_high", field),
+                    {}};
+    fp.flags = calibration::assess_parameter(d, fp.value, fp.std_error, fp.ci_low, fp.ci_high).flags;
+    f.parameters.push_back(std::move(fp));
   }
   f.sift_version = optional_string(doc, "sift_version", source);
   for (const auto& t : optional_array(doc, "terms", source))

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "format_number.hpp"
+#include "sift/calibration/determination.hpp"
 #include "sift/core/units.hpp"
 
 namespace sift::report {
@@ -155,13 +156,30 @@ void fit_sections(std::ostringstream& o, const ReportData& data) {
       o << "<p class=\"note warn\">The data do not determine every parameter (singular Jacobian): the "
            "intervals are not available.</p>\n";
     o << "<table><tr><th class=\"text\">parameter</th><th>value</th><th>standard error</th><th>"
-      << num(100.0 * f.confidence, "%.0f") << " % interval</th><th class=\"text\">unit</th></tr>\n";
+      << num(100.0 * f.confidence, "%.0f")
+      << " % interval</th><th class=\"text\">unit</th><th class=\"text\">determined by the data</th></tr>\n";
+    int undetermined = 0;
     for (const auto& p : f.parameters) {
-      o << "<tr><td class=\"text\">" << html_escape(p.name) << "</td><td>" << num(p.value, "%.5g")
-        << "</td><td>" << num(p.std_error, "%.3g") << "</td><td>[" << num(p.ci_low, "%.5g") << ", "
-        << num(p.ci_high, "%.5g") << "]</td><td class=\"text\">" << html_escape(p.unit) << "</td></tr>\n";
+      // A parameter the data do not determine is shown struck through, with the reason: its value and
+      // interval are artefacts of a flat objective or a bound, not results (docs/models.md).
+      const bool determined = p.flags.empty();
+      undetermined += determined ? 0 : 1;
+      const std::string open = determined ? "" : "<s>", close = determined ? "" : "</s>";
+      o << "<tr" << (determined ? "" : " class=\"undetermined\"") << "><td class=\"text\">"
+        << html_escape(p.name) << "</td><td>" << open << num(p.value, "%.5g") << close << "</td><td>" << open
+        << num(p.std_error, "%.3g") << close << "</td><td>" << open << "[" << num(p.ci_low, "%.5g") << ", "
+        << num(p.ci_high, "%.5g") << "]" << close << "</td><td class=\"text\">" << html_escape(p.unit)
+        << "</td><td class=\"text\">"
+        << (determined ? std::string("yes")
+                       : "<b>no</b>: " + html_escape(calibration::describe_flags(p.flags)))
+        << "</td></tr>\n";
     }
     o << "</table>\n";
+    if (undetermined > 0)
+      o << "<p class=\"note warn\">" << undetermined
+        << " parameter(s) of this model are not determined by the data (struck through): an interval wider "
+           "than the parameter's bounds, a value at a bound, or a standard error above the value. Their "
+           "numbers are not results; the model's predictions stand on the others.</p>\n";
   }
   o << "</section>\n";
 

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "sift/core/errors.hpp"
+#include "sift/core/paths.hpp"
 #include "sift/report/data.hpp"
 #include "sift/report/figures.hpp"
 #include "sift/report/gnuplot.hpp"
@@ -50,6 +51,9 @@ ReportFiles write_report(const ReportOptions& o) {
   ReportData data = o.runs.empty() && !o.run_data.empty() ? load_report_data({}, o.fits, true)
                                                           : load_report_data(o.runs, o.fits);
   for (const auto& [source, run] : o.run_data) data.designs.push_back(gather_design(run, source, data.fits));
+  // The report names its runs and fits relative to itself: no machine path on the page.
+  for (auto& f : data.fits) f.source = core::path_relative_to_file(f.source, o.output);
+  for (auto& d : data.designs) d.source = core::path_relative_to_file(d.source, o.output);
   const auto figures = build_figures(data);
 
   ReportFiles files;

@@ -15,3 +15,8 @@ sift_add_test(test_multifidelity test_multifidelity.cpp LIBS sift_calibration LA
 sift_add_test(test_optimize test_optimize.cpp LIBS sift_calibration sift_io LABELS unit)
 # FIT.json and passage-probe JSON inputs that the fuzzers found mishandled (docs/testing.md, "Fuzzing").
 sift_add_test(test_json_inputs test_json_inputs.cpp LIBS sift_calibration LABELS unit)
+# Parameters the data do not determine: the flags of sift fit, the fit file and the report.
+sift_add_test(test_determination test_determination.cpp LIBS sift_calibration LABELS unit)
+# Fit files record their sources relative to themselves (relocatable fits, no machine paths).
+sift_add_test(test_fit_sources test_fit_sources.cpp LIBS sift_calibration LABELS unit)
+target_compile_definitions(test_fit_sources PRIVATE SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -145,6 +145,21 @@ TEST_F(ReportData, FitFileParsedAndEvaluatedOnEachDesign) {
   EXPECT_GT(r.models[0].percent_passing[0], r.models[0].percent_passing[2]);
 }
 
+TEST_F(ReportData, UndeterminedParametersFlaggedFromTheNumbersOfOldFitFiles) {
+  // A fit file written before the flags existed (no "flags" key), with the committed geometric-depth
+  // fit's numbers: the report judges them itself (calibration::assess_parameter).
+  json f = geometric_fit();
+  f["model"] = "geometric-depth";
+  f["parameters"] = {
+      {"attempts_per_m", {{"value", 375.1}, {"std_error", 6297}, {"ci_low", 6.75e-13}, {"ci_high", 2.08e17}}},
+      {"depth_sensitivity", {{"value", 0.0}, {"std_error", 38.98}, {"ci_low", -78.8}, {"ci_high", 78.8}}}};
+  const auto fit = report::parse_fit(f.dump(), "fit-old.json");
+  ASSERT_EQ(fit.parameters.size(), 2u);
+  for (const auto& p : fit.parameters) EXPECT_FALSE(p.flags.empty()) << p.name;
+  // The well-determined geometric-constant fit of geometric_fit(): no flag.
+  EXPECT_TRUE(report::parse_fit(geometric_fit().dump(), "fit-a.json").parameters[0].flags.empty());
+}
+
 TEST_F(ReportData, BrokenFitFilesAreInputErrorsNamingThem) {
   auto expect_input_error = [](const std::string& text, const std::string& mention) {
     try {

@@ -185,6 +185,10 @@ TEST_F(WithGnuplot, WholeReportIsSelfContainedAndEscaped) {
   EXPECT_NE(html.find("<details><summary>odd"), std::string::npos);
   EXPECT_NE(html.find("name = &quot;odd &lt;b&gt;"), std::string::npos);
   EXPECT_NE(html.find("sift " SIFT_VERSION), std::string::npos);
+  // The run was given by its absolute path: the page names it relative to itself, no machine path.
+  ASSERT_TRUE(fs::path(run).is_absolute());
+  EXPECT_EQ(html.find(dir_.string()), std::string::npos) << "an absolute path on the page";
+  EXPECT_NE(html.find("&mdash; odd.h5</summary>"), std::string::npos);
 }
 
 TEST_F(WithGnuplot, UnwritableOutputIsAnInputError) {

@@ -12,14 +12,18 @@
 
 namespace sift::calibration {
 
-/// Keys: model, parameters {name: {value, std_error, ci_low, ci_high, unit}}, covariance {names,
+/// Keys: model, parameters {name: {value, std_error, ci_low, ci_high, unit, lower, upper, determined,
+/// flags (calibration/determination.hpp)}}, covariance {names,
 /// log_scale, working (k x k rows; ln theta for log-scaled parameters)}, r2, rmse (fraction),
 /// rmse_percentage_points, aic, n_points, dof, leave_one_out [{design, rmse_percentage_points, per_class}],
 /// plus terms, confidence, chi2, evaluations. Non-finite numbers are written as null.
 nlohmann::json fit_to_json(const FitResult& fit);
 
 /// fit_to_json plus sift_version and data (per design: source, geometry in mm, classes with counts).
-nlohmann::json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data);
+/// `fit_path`, where the document will be written: each source that is a file is recorded relative to
+/// that file's folder (a fit stays readable when moved with its data; no machine path). Empty: as given.
+nlohmann::json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data,
+                             const std::string& fit_path = "");
 
 struct FittedModel {
   std::string model;

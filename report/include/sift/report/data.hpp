@@ -64,6 +64,9 @@ struct DesignReport {
 struct FitParameter {
   std::string name, unit;
   double value = 0, std_error = 0, ci_low = 0, ci_high = 0;  // NaN where the fit file has null
+  /// Why the data do not determine it (calibration::assess_parameter, applied to the numbers read, so
+  /// that fit files written before the flags are judged alike); empty when determined.
+  std::vector<std::string> flags;
 };
 
 struct LeaveOneOutRow {
