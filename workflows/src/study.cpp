@@ -371,7 +371,7 @@ StudyOutcome analyse(const core::Study& st, const StudyOptions& o) {
     try {
       const auto fit = calibration::fit_model(model, fit_data, fo);
       const std::string path = dir + "/fits/" + name + ".json";
-      write_json(path, calibration::fit_file_json(fit, fit_data));
+      write_json(path, calibration::fit_file_json(fit, fit_data, path));
       fit_files.push_back(path);
       double loo_sum = 0, loo_max = 0;
       int loo_n = 0;
