@@ -3,17 +3,20 @@
 // hand-parameterised) process model; --vary sweeps one design key. --csv FILE also writes the
 // prediction as measured-data CSV (core::format_measured_csv) with --csv-fed particles per class, so that
 // `sift fit` reads back everything the model read from the case.
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
 #include "sift/calibration/bands.hpp"
+#include "sift/calibration/domain.hpp"
 #include "sift/calibration/efficiency_curve.hpp"
 #include "sift/calibration/fit_file.hpp"
 #include "sift/calibration/least_squares.hpp"
@@ -91,17 +94,21 @@ struct Prediction {
   core::PassingResult passing;
   process_models::PartitionSummary summary;
   calibration::PredictionBands bands;  // has_bands false: no covariance (a --model or --param prediction)
+  /// Where the design lies against the fit's calibration data; empty for a --model prediction and for a
+  /// fit file written before domains were recorded.
+  std::optional<calibration::DomainCheck> domain;
 };
 
 Prediction predict(const process_models::ModelEntry& m, const std::vector<double>& theta,
-                   const calibration::ParameterCovariance& cov, const core::Case& c,
-                   const core::ScreenDesign& design) {
+                   const calibration::ParameterCovariance& cov, const calibration::FitDomain& domain,
+                   const core::Case& c, const core::ScreenDesign& design) {
   Prediction p;
   p.bands = calibration::predict_with_bands(m, theta, cov, design, c.feed, c.run.segments);
   p.passing = p.bands.prediction;
   const auto d = c.feed.diameters();
   const auto e = p.passing.partition_to_oversize();
   p.summary = process_models::summarize_partition(d, e);
+  if (!domain.empty()) p.domain = calibration::check_domain(domain, m, theta, design, c.feed, c.run.segments);
   return p;
 }
 
@@ -129,6 +136,10 @@ json result_json(const Prediction& p) {
       cj["along_deck_fraction_ci_low"] = lo;
       cj["along_deck_fraction_ci_high"] = hi;
     }
+    if (p.domain && k < p.domain->classes.size()) {
+      cj["d_over_a"] = p.domain->classes[k].d_over_a;
+      cj["in_domain"] = p.domain->classes[k].inside;
+    }
     classes.push_back(std::move(cj));
   }
   const auto& s = p.summary;
@@ -140,6 +151,7 @@ json result_json(const Prediction& p) {
               {"imperfection", number(s.imperfection)},
               {"sharpness", number(s.sharpness)}};
   out["intervals"] = bands;
+  out["domain"] = p.domain ? calibration::domain_check_json(*p.domain) : json(nullptr);
   if (bands) {
     const auto& b = p.bands;
     out["d50_mm_ci_low"] = number(to_mm(b.d50.low));
@@ -182,8 +194,19 @@ std::string fmt(double x, const char* spec = "%.4g") {
   return buf;
 }
 
+/// The CSV's comment line on a design's domain.
+std::string domain_note(const std::string& design, const Prediction& p) {
+  return "domain of " + design + ": " +
+         (p.domain ? calibration::describe_domain(*p.domain) : std::string("unknown (no fit's domain)"));
+}
+
 void print_prediction(const Prediction& p) {
   const bool bands = p.bands.has_bands;
+  if (p.domain)
+    std::printf("%s%s\n", p.domain->status == "inside" ? "" : "WARNING: ",
+                calibration::describe_domain(*p.domain).c_str());
+  else
+    std::printf("domain: unknown (no fit, or a fit file written before domains were recorded: refit it)\n");
   std::printf("%10s %10s %17s   along the deck (passed fraction of the class per segment, feed end first)\n",
               "d_mm", "%passing", bands ? "95% interval" : "");
   for (std::size_t k = 0; k < p.passing.classes.size(); ++k) {
@@ -191,8 +214,10 @@ void print_prediction(const Prediction& p) {
     const std::string ci = bands ? "[" + fmt(100.0 * p.bands.classes[k].passing.low, "%.2f") + ", " +
                                        fmt(100.0 * p.bands.classes[k].passing.high, "%.2f") + "]"
                                  : "";
-    std::printf("%10s %10s %17s  ", fmt(to_mm(c.diameter)).c_str(),
-                fmt(100.0 * c.fraction_passing, "%.2f").c_str(), ci.c_str());
+    // A passable class beyond the calibrated d/a is marked where it is read.
+    const bool out = p.domain && k < p.domain->classes.size() && !p.domain->classes[k].inside;
+    std::printf("%10s %10s %17s%s ", fmt(to_mm(c.diameter)).c_str(),
+                fmt(100.0 * c.fraction_passing, "%.2f").c_str(), ci.c_str(), out ? "*" : " ");
     for (double f : c.along_deck_fraction) std::printf(" %.4f", f);
     std::printf("\n");
   }
@@ -200,6 +225,9 @@ void print_prediction(const Prediction& p) {
   std::printf("partition to oversize: d50 %s mm, d25 %s mm, d75 %s mm, Ep %s mm, imperfection %s\n",
               fmt(to_mm(s.d50)).c_str(), fmt(to_mm(s.d25)).c_str(), fmt(to_mm(s.d75)).c_str(),
               fmt(to_mm(s.ep)).c_str(), fmt(s.imperfection).c_str());
+  if (p.domain && std::any_of(p.domain->classes.begin(), p.domain->classes.end(),
+                              [](const calibration::ClassCheck& c) { return !c.inside; }))
+    std::printf("* d/a outside the calibrated range\n");
   if (bands)
     std::printf("95%% intervals: d50 [%s, %s] mm, Ep [%s, %s] mm, imperfection [%s, %s]\n",
                 fmt(to_mm(p.bands.d50.low)).c_str(), fmt(to_mm(p.bands.d50.high)).c_str(),
@@ -212,6 +240,7 @@ void run_predict(const PredictOptions& o) {
   process_models::ModelEntry model;
   std::vector<double> theta;
   calibration::ParameterCovariance cov;  // empty: no intervals
+  calibration::FitDomain domain;         // empty: none known
   if (!o.model.empty()) {
     if (o.files.size() != 1)
       throw core::InputError("DESIGN.toml", std::to_string(o.files.size()) + " files",
@@ -227,6 +256,7 @@ void run_predict(const PredictOptions& o) {
     model = process_models::find_model(fitted.model);
     theta = calibration::parameter_vector(model, fitted, o.files[0]);
     case_path = o.files[1];
+    domain = fitted.domain;
     // The fit's covariance, in the model's parameter order (fits written before intervals have none).
     const std::size_t k = model.parameters.size();
     if (fitted.working_covariance.size() == k * k && fitted.dof > 0) {
@@ -258,9 +288,10 @@ void run_predict(const PredictOptions& o) {
   // The CSV's design name: the case's, or the case file's stem when it has none.
   core::ScreenDesign named = c.design;
   if (named.name.empty()) named.name = std::filesystem::path(case_path).stem().string();
-  auto write_csv = [&o](const std::vector<core::MeasuredDesign>& designs) {
+  auto write_csv = [&o](const std::vector<core::MeasuredDesign>& designs,
+                        const std::vector<std::string>& notes) {
     try {
-      core::write_measured_csv(o.csv, designs);
+      core::write_measured_csv(o.csv, designs, notes);
     } catch (const core::InputError& e) {
       if (e.field() != "measured CSV") throw;
       throw core::InputError("--csv", e.value(), e.allowed());
@@ -268,8 +299,9 @@ void run_predict(const PredictOptions& o) {
   };
 
   if (o.vary.empty()) {
-    const auto p = predict(model, theta, cov, c, named);
-    if (!o.csv.empty()) write_csv({core::measured_from_prediction(p.passing, c.feed, o.csv_fed)});
+    const auto p = predict(model, theta, cov, domain, c, named);
+    if (!o.csv.empty())
+      write_csv({core::measured_from_prediction(p.passing, c.feed, o.csv_fed)}, {domain_note(named.name, p)});
     if (o.json) {
       json j = result_json(p);
       j["model"] = model.name;
@@ -289,21 +321,23 @@ void run_predict(const PredictOptions& o) {
   if (!o.csv.empty()) {
     // One design per value, named <design>@<key>=<value>.
     std::vector<core::MeasuredDesign> rows;
+    std::vector<std::string> notes;
     core::ScreenDesign d = named;
     for (double v : sweep.values) {
       sweep.key->set_design(d, v);
       d.name = named.name + "@" + std::string(sweep.key->key) + "=" + fmt(v, "%.10g");
-      rows.push_back(
-          core::measured_from_prediction(predict(model, theta, cov, c, d).passing, c.feed, o.csv_fed));
+      const auto p = predict(model, theta, cov, domain, c, d);
+      rows.push_back(core::measured_from_prediction(p.passing, c.feed, o.csv_fed));
+      notes.push_back(domain_note(d.name, p));
     }
-    write_csv(rows);
+    write_csv(rows, notes);
   }
   if (o.json) {
     json list = json::array();
     core::ScreenDesign d = c.design;
     for (double v : sweep.values) {
       sweep.key->set_design(d, v);
-      json r = result_json(predict(model, theta, cov, c, d));
+      json r = result_json(predict(model, theta, cov, domain, c, d));
       r["value"] = v;
       list.push_back(std::move(r));
     }
@@ -321,16 +355,16 @@ void run_predict(const PredictOptions& o) {
   std::printf("%14s %9s %9s %12s", std::string(sweep.key->key).c_str(), "d50_mm", "ep_mm", "imperfection");
   for (const auto& cl : c.feed.classes)
     std::printf(" %9s", (fmt(to_mm(cl.diameter), "%.3g") + "mm%").c_str());
-  std::printf("\n");
+  std::printf(" %s\n", domain.empty() ? "" : "domain");
   core::ScreenDesign d = c.design;
   for (double v : sweep.values) {
     sweep.key->set_design(d, v);
-    const auto p = predict(model, theta, cov, c, d);
+    const auto p = predict(model, theta, cov, domain, c, d);
     std::printf("%14s %9s %9s %12s", fmt(v, "%.6g").c_str(), fmt(to_mm(p.summary.d50)).c_str(),
                 fmt(to_mm(p.summary.ep)).c_str(), fmt(p.summary.imperfection).c_str());
     for (const auto& cl : p.passing.classes)
       std::printf(" %9s", fmt(100.0 * cl.fraction_passing, "%.2f").c_str());
-    std::printf("\n");
+    std::printf(" %s\n", p.domain ? p.domain->status.c_str() : "");
   }
 }
 

@@ -234,6 +234,7 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
   res.evaluations = sol.evaluations;
   res.local_algorithm = sol.local_algorithm;
   res.working_covariance = unc.working_covariance;
+  res.domain = fit_domain(model, sol.theta, data);
   const double t = t_multiplier(options.confidence, unc.dof);
   for (std::size_t j = 0; j < k; ++j) {
     ParameterEstimate e;

@@ -100,7 +100,8 @@ json fit_to_json(const FitResult& fit) {
           {"terms", terms},
           {"evaluations", fit.evaluations},
           {"local_algorithm", fit.local_algorithm},
-          {"leave_one_out", loo}};
+          {"leave_one_out", loo},
+          {"domain", fit.domain.empty() ? json(nullptr) : domain_to_json(fit.domain)}};
 }
 
 json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data, const std::string& fit_path) {
@@ -178,6 +179,8 @@ FittedModel parse_fit_json(const std::string& text, const std::string& origin) {
       throw core::InputError(origin + ": confidence", c.dump(), "a number in (0, 1)");
     f.confidence = c.get<double>();
   }
+  // Fits written before domains were recorded have none: their predictions say so.
+  if (j.contains("domain") && !j["domain"].is_null()) f.domain = domain_from_json(j["domain"], origin);
   if (j.contains("covariance") && !j["covariance"].is_null()) {
     const json& c = j["covariance"];
     const std::string where = origin + ": covariance";

@@ -564,10 +564,18 @@ std::string format_measured_csv(const std::vector<MeasuredDesign>& designs) {
   return out;
 }
 
-void write_measured_csv(const std::string& path, const std::vector<MeasuredDesign>& designs) {
+void write_measured_csv(const std::string& path, const std::vector<MeasuredDesign>& designs,
+                        const std::vector<std::string>& comments) {
   const std::string text = format_measured_csv(designs);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw InputError("measured CSV", path, "a writable path");
+  // The reader skips lines that start with '#': notes for a reader, never data.
+  for (const auto& c : comments) {
+    std::string line = c;
+    for (auto& ch : line)
+      if (ch == '\n' || ch == '\r') ch = ' ';
+    out << "# " << line << "\n";
+  }
   out << text;
   out.close();
   if (!out) throw RuntimeFailure("could not write " + path);

@@ -20,3 +20,5 @@ sift_add_test(test_determination test_determination.cpp LIBS sift_calibration LA
 # Fit files record their sources relative to themselves (relocatable fits, no machine paths).
 sift_add_test(test_fit_sources test_fit_sources.cpp LIBS sift_calibration LABELS unit)
 target_compile_definitions(test_fit_sources PRIVATE SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The domain of a fit and where predictions lie against it (inside, outside, not represented).
+sift_add_test(test_domain test_domain.cpp LIBS sift_calibration LABELS unit)

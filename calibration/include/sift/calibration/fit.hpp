@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sift/calibration/data_set.hpp"
+#include "sift/calibration/domain.hpp"
 #include "sift/calibration/least_squares.hpp"
 #include "sift/process_models/registry.hpp"
 
@@ -61,6 +62,7 @@ struct FitResult {
   /// Covariance of the parameters in the working coordinates (ln theta for log-scaled ones), row-major
   /// k x k, scaled by the residual variance; NaN when not identifiable. What prediction bands propagate.
   std::vector<double> working_covariance;
+  FitDomain domain;                                  // of the calibration data (calibration/domain.hpp)
   std::vector<LeaveOneOut> leave_one_out;            // empty with a single design
   std::vector<std::vector<ClassComparison>> fitted;  // per design, the fit against its data
 };

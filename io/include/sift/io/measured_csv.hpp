@@ -61,6 +61,9 @@ MeasuredDesign measured_from_prediction(const PassingResult& prediction, const F
 /// shares that do not add up to the fraction passing.
 std::string format_measured_csv(const std::vector<MeasuredDesign>& designs);
 /// format_measured_csv to a file; InputError when it cannot be opened, RuntimeFailure when writing fails.
-void write_measured_csv(const std::string& path, const std::vector<MeasuredDesign>& designs);
+/// `comments` go first, one "# " line each (the reader skips them): what a reader should know of the
+/// numbers, such as a prediction's domain.
+void write_measured_csv(const std::string& path, const std::vector<MeasuredDesign>& designs,
+                        const std::vector<std::string>& comments = {});
 
 }  // namespace sift::core
