@@ -305,3 +305,57 @@ TEST(CsvRoundTrip, PredictWritesTheCsvThatFitReads) {
   EXPECT_NE(bad.err.find("--csv-fed"), std::string::npos) << bad.err;
   fs::remove_all(dir);
 }
+
+TEST(PredictDomain, TheStudysFitSaysWhereEachPredictionStands) {
+  // A fit to the committed aperture-shape summaries (one feed, one stroke, one incline): the base case is
+  // one of its designs; the base case at twice the feed and at 25 degrees is a variable its model has no
+  // term for; an aperture beyond the series is outside (docs/models.md, "Domain of a fit").
+  const fs::path dir = fs::temp_directory_path() / ("sift_predict_domain_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path s = fs::path(SIFT_SOURCE_DIR) / "data/studies/aperture-shape/summaries";
+  std::string inputs;
+  for (const char* n : {"base-seed1", "series_ay7-seed1", "series_ax7-seed1", "series_ay14-seed1"}) {
+    inputs += ' ';
+    inputs += q(s / (std::string(n) + ".json"));
+  }
+  const auto fit =
+      run_sift(dir, "fit" + inputs + " --model shape-constant --no-leave-one-out -o " + q(dir / "f.json"));
+  ASSERT_EQ(fit.status, 0) << fit.err;
+  auto edited = [&](const std::string& from, const std::string& to, const std::string& name) {
+    std::ifstream in(case_path("base"));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    std::ofstream(dir / name) << text;
+    return q(dir / name);
+  };
+  auto status = [&](const std::string& case_arg) {
+    const auto r = run_sift(dir, "predict " + q(dir / "f.json") + " " + case_arg + " --json");
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out)["domain"];
+  };
+  EXPECT_EQ(status(q(case_path("base")))["status"], "inside");
+  const auto feed = status(edited("rate_kg_s = 0.15", "rate_kg_s = 0.30", "feed2.toml"));
+  EXPECT_EQ(feed["status"], "not_represented");
+  ASSERT_EQ(feed["variables"].size(), 1u);
+  EXPECT_EQ(feed["variables"][0]["name"], "feed.rate_per_width_kg_s_m");
+  EXPECT_EQ(status(edited("incline_deg = 15", "incline_deg = 25", "incline25.toml"))["status"],
+            "not_represented");
+  const auto wide = status(edited("aperture_y_mm = 3.5", "aperture_y_mm = 17.5", "ay17.toml"));
+  EXPECT_EQ(wide["status"], "outside");
+  EXPECT_NEAR(wide["variables"][0]["excess"].get<double>(), 3.5, 1e-9);  // beyond the 14 mm slot
+  // The text says it where it is read, and the CSV carries it as a comment its reader skips.
+  const auto text = run_sift(
+      dir, "predict " + q(dir / "f.json") + " " + q(dir / "feed2.toml") + " --csv " + q(dir / "p.csv"));
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("NOT REPRESENTED"), std::string::npos) << text.out;
+  std::ifstream csv(dir / "p.csv");
+  std::string first;
+  std::getline(csv, first);
+  EXPECT_EQ(first.rfind("# domain of base: NOT REPRESENTED", 0), 0u) << first;
+  EXPECT_EQ(core::read_measured_csv((dir / "p.csv").string()).size(), 1u);
+  fs::remove_all(dir);
+}
