@@ -1,5 +1,6 @@
 #include "sift/report/data.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -123,7 +124,52 @@ FitReport parse_fit(const std::string& text, const std::string& source) {
       add_parity(loo[k]["per_class"], row.design, true, field + ".per_class", f.parity);
     f.leave_one_out.push_back(std::move(row));
   }
+  double sum = 0, worst = 0;
+  for (const auto& p : f.parity) {
+    if (!p.held_out) continue;
+    const double e = p.predicted_percent - p.observed_percent;
+    sum += e * e;
+    worst = std::max(worst, std::abs(e));
+    ++f.loo_points;
+  }
+  f.loo_rmse_percentage_points = f.loo_points > 0 ? std::sqrt(sum / f.loo_points) : kNaN;
+  f.loo_max_error_percentage_points = f.loo_points > 0 ? worst : kNaN;
   return f;
+}
+
+std::vector<std::size_t> rank_fits(const ReportData& data) {
+  std::vector<std::size_t> order(data.fits.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  // Lexicographic on (LOO RMSE, AIC, RMSE), a missing statistic counting as worse than any value.
+  auto key = [](double x) { return std::isfinite(x) ? x : std::numeric_limits<double>::infinity(); };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const auto &fa = data.fits[a], &fb = data.fits[b];
+    const double la = key(fa.loo_rmse_percentage_points), lb = key(fb.loo_rmse_percentage_points);
+    if (la != lb) return la < lb;
+    const double aa = key(fa.aic), ab = key(fb.aic);
+    if (aa != ab) return aa < ab;
+    return key(fa.rmse_percentage_points) < key(fb.rmse_percentage_points);
+  });
+  return order;
+}
+
+bool same_diameter(double a, double b) {
+  return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
+}
+
+std::vector<double> near_mesh_diameters(const ReportData& data) {
+  std::vector<double> out;
+  for (const auto& r : data.designs) {
+    const double a = limiting_aperture(r.design);
+    for (const auto& c : r.classes) {
+      const double rel = c.diameter / a;
+      if (rel < kNearMeshFrom || rel >= 1.0) continue;
+      if (std::none_of(out.begin(), out.end(), [&](double x) { return same_diameter(x, c.diameter); }))
+        out.push_back(c.diameter);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 DesignReport gather_design(const core::RunData& run, const std::string& source,
@@ -172,8 +218,10 @@ DesignReport gather_design(const core::RunData& run, const std::string& source,
       d.attempts_to_pass_histogram = a.attempts_to_pass_histogram;
       d.mean_attempts_to_pass = a.mean_attempts_to_pass;
       d.geometric_law_p_value = a.geometric_law_p_value;
+      d.attempts_per_m = a.attempts_per_m;
     } else {
       d.p_attempt = d.p_ci_low = d.p_ci_high = d.mean_attempts_to_pass = d.geometric_law_p_value = kNaN;
+      d.attempts_per_m = kNaN;
     }
     diameters.push_back(d.diameter);
     partition.push_back(d.partition_to_oversize);

@@ -81,7 +81,9 @@ std::string terminal_setup(const Figure& f) {
     << "set xlabel " << gnuplot_quote(f.x_label) << "\n"
     << "set ylabel " << gnuplot_quote(f.y_label) << "\n"
     << "set grid lc rgb '#d9d9d9' lw 0.8\n"
-    << "set key " << f.key << " box lc rgb '#bfbfbf' opaque samplen 3 spacing 1.1\n"
+    // Opaque: gnuplot then draws the key after the data, in groups of its own, so that a layout check
+    // tells the key's samples from the data (tests/e2e/test_report_browser.cpp).
+    << "set key " << f.key << " Left reverse box lc rgb '#bfbfbf' opaque samplen 3 spacing 1.1\n"
     << "set tics out nomirror\n"
     << "set border 3\n";
   return o.str();
@@ -130,7 +132,7 @@ std::string gnuplot_quote(const std::string& text) {
 std::string gnuplot_script(const Figure& f, const std::string& svg_path, const std::string& pdf_path) {
   std::ostringstream o;
   o << "set encoding utf8\n"
-    << "set terminal svg size 820,520 dynamic noenhanced font 'Sans,12' background '#ffffff'\n"
+    << "set terminal svg size 900,520 dynamic noenhanced font 'Sans,12' background '#ffffff'\n"
     << "set output " << gnuplot_quote(svg_path) << "\n"
     << terminal_setup(f);
 
@@ -177,8 +179,8 @@ std::string gnuplot_script(const Figure& f, const std::string& svg_path, const s
     for (std::size_t j = 0; j < drawn.size(); ++j) {
       const auto& s = f.series[drawn[j]];
       o << (j ? ", \\\n     " : "") << "$s" << drawn[j] << " using "
-        << (is_error_kind(s.kind) ? "1:2:3:4" : "1:2") << " " << with_clause(s) << " title "
-        << gnuplot_quote(s.title);
+        << (is_error_kind(s.kind) ? "1:2:3:4" : "1:2") << " " << with_clause(s)
+        << (s.title.empty() ? std::string(" notitle") : " title " + gnuplot_quote(s.title));
     }
     o << "\n";
   }

@@ -205,20 +205,43 @@ TEST_F(ReportData, UnreadableFilesNameThemselves) {
   EXPECT_THROW(report::load_report_data({}, {}), core::InputError);
 }
 
+const report::Figure& by_id(const std::vector<report::Figure>& figures, const std::string& id) {
+  for (const auto& f : figures)
+    if (f.id == id) return f;
+  ADD_FAILURE() << "no figure " << id;
+  return figures.front();
+}
+
 TEST_F(ReportData, FiguresCoverEveryDesignAndAreNonEmpty) {
   const std::string fit_path = write("fit.json", geometric_fit().dump());
   const auto data =
       report::load_report_data({run("square"), run("slot-along"), run("slot-across")}, {fit_path});
   const auto figures = report::build_figures(data);
-  // Passing, along-deck, p per attempt and attempts per design; the partition and the parity plot.
-  ASSERT_EQ(figures.size(), 4u * 3u + 2u);
+  // One overlay per quantity (passing, p per attempt, along-deck of the one near-mesh class 2.5 mm,
+  // attempts per metre, partition, parity), and per design passing, p, along-deck and attempt histogram.
+  ASSERT_EQ(figures.size(), 6u + 4u * 3u);
+  int details = 0;
   for (const auto& f : figures) {
+    details += f.detail ? 1 : 0;
     EXPECT_FALSE(f.empty()) << f.id;
     EXPECT_NE(f.x_label.find('('), std::string::npos) << f.id << ": no unit on " << f.x_label;
     EXPECT_NE(f.y_label.find('('), std::string::npos) << f.id << ": no unit on " << f.y_label;
+    EXPECT_NE(f.key.find("outside"), std::string::npos) << f.id << ": a key inside the plot hides data";
+    ASSERT_TRUE(f.x_range && f.y_range) << f.id;
     for (std::size_t j = 0; j < f.series.size(); ++j) {
+      const auto& a = f.series[j];
+      // The axes hold every point and every interval end: nothing is drawn off the plot.
+      for (std::size_t i = 0; i < a.x.size(); ++i) {
+        if (!std::isfinite(a.x[i]) || !std::isfinite(a.y[i])) continue;
+        EXPECT_TRUE(a.x[i] >= f.x_range->first && a.x[i] <= f.x_range->second) << f.id << " x " << a.x[i];
+        for (double y :
+             {a.y[i], i < a.y_low.size() ? a.y_low[i] : NAN, i < a.y_high.size() ? a.y_high[i] : NAN})
+          if (std::isfinite(y)) {
+            EXPECT_TRUE(y >= f.y_range->first && y <= f.y_range->second) << f.id << " y " << y;
+          }
+      }
       for (std::size_t k = 0; k < j; ++k) {
-        const auto &a = f.series[j], &b = f.series[k];
+        const auto& b = f.series[k];
         // In grey print a series must differ from every other in marker or dash, not only colour.
         EXPECT_TRUE(a.point != b.point || a.dash != b.dash || a.kind != b.kind) << f.id << ": " << a.title;
       }
@@ -229,27 +252,96 @@ TEST_F(ReportData, FiguresCoverEveryDesignAndAreNonEmpty) {
       }
     }
   }
+  EXPECT_EQ(details, 4 * 3) << "the per-design figures are the collapsed ones";
+  EXPECT_EQ(figures.front().id, "passing");
   EXPECT_EQ(figures.back().id, "parity");
-  EXPECT_TRUE(figures[12].log_x);  // partition curve on a log size axis
-  // The passing figure of a design: DEM with intervals and the fitted model.
-  const auto& passing = figures[0];
-  ASSERT_EQ(passing.series.size(), 2u);
+  EXPECT_TRUE(by_id(figures, "partition").log_x);  // partition curve on a log size axis
+  // The passing overlay: every design's DEM with intervals, and the recommended model's lines.
+  const auto& passing = figures.front();
+  ASSERT_EQ(passing.series.size(), 2u * 3u);
   EXPECT_EQ(passing.series[0].kind, report::SeriesKind::kErrorBars);
   EXPECT_EQ(passing.series[0].y_low.size(), passing.series[0].y.size());
-  EXPECT_NE(passing.series[1].title.find("geometric-constant"), std::string::npos);
-  // p per attempt: DEM, Gaudin, and the fitted model's probability law (geometric: the same curve).
-  const auto& p = figures[6];
-  ASSERT_EQ(p.series.size(), 3u);
-  EXPECT_NEAR(p.series[1].y.front(), data.designs[0].design.open_area(), 1e-12);
+  EXPECT_NE(passing.series[3].title.find("geometric-constant"), std::string::npos);
+  EXPECT_EQ(passing.series[3].kind, report::SeriesKind::kLines);
+  // p per attempt over every design, with Gaudin's (1 - d/a)^2 for reference.
+  const auto& p = by_id(figures, "p-attempt");
+  ASSERT_EQ(p.series.size(), 4u);
+  const auto& gaudin = p.series.back();
+  for (std::size_t i = 0; i < gaudin.x.size(); ++i)
+    EXPECT_NEAR(gaudin.y[i], (1 - gaudin.x[i]) * (1 - gaudin.x[i]), 1e-12);
+  EXPECT_EQ(gaudin.x.back(), 1.0);
+  // Per design: DEM, the design's own geometric law, and the fitted model's (geometric: the same curve).
+  const auto& ps = by_id(figures, "p-attempt-square");
+  ASSERT_EQ(ps.series.size(), 3u);
+  const auto& s = data.designs[0].design;
+  const double a = report::limiting_aperture(s), x0 = ps.series[1].x.front();
+  EXPECT_NEAR(ps.series[1].y.front(),
+              (s.aperture_x - x0 * a) * (s.aperture_y - x0 * a) / (s.pitch_x() * s.pitch_y()), 1e-12);
+  // The near-mesh along-deck overlay: the one class 2.5 mm (d/a = 0.71 on every design), three designs.
+  EXPECT_EQ(by_id(figures, "along-deck-2-5mm").series.size(), 3u);
   // The geometric law against the histogram: its first bin is N p.
-  const auto& h = figures[9];
+  const auto& h = by_id(figures, "attempts-square");
   ASSERT_GE(h.series.size(), 2u);
   const auto& c0 = data.designs[0].classes[0];
   EXPECT_NEAR(h.series[1].y.front(), c0.passed_count / c0.mean_attempts_to_pass, 1e-9);
 
-  // Without fits there is no parity plot.
+  // Without fits there is no parity plot and no per-design figure of the models.
   const auto bare = report::build_figures(report::load_report_data({run("square")}, {}));
-  EXPECT_EQ(bare.size(), 5u);
+  EXPECT_EQ(bare.size(), 8u);
+}
+
+TEST(ReportFigures, RangesHoldEveryIntervalEnd) {
+  // The fault of the old p-per-attempt figure: a range set from the open area, p = 0.48 above it.
+  report::Figure f;
+  f.y_range = {{0.0, 0.3}};
+  report::Series s;
+  s.kind = report::SeriesKind::kErrorBars;
+  s.x = {0.3, 0.9};
+  s.y = {0.48, 0.01};
+  s.y_low = {0.46, -0.002};
+  s.y_high = {0.50, 0.02};
+  f.series.push_back(s);
+  report::contain_data(f);
+  ASSERT_TRUE(f.x_range);
+  EXPECT_GT(f.y_range->second, 0.50);
+  EXPECT_LT(f.y_range->first, -0.002);
+  EXPECT_LT(f.x_range->first, 0.3);
+  EXPECT_GT(f.x_range->second, 0.9);
+  EXPECT_EQ(f.marker_count(), 2u);
+  // A log axis: the margin is a factor, and values that cannot be drawn there do not count.
+  report::Figure g;
+  g.log_y = true;
+  s.y = {10, 1000};
+  s.y_low = {0, 900};
+  s.y_high = {20, 1100};
+  g.series.push_back(s);
+  report::contain_data(g);
+  EXPECT_GT(g.y_range->first, 0.0);
+  EXPECT_LT(g.y_range->first, 10.0);
+  EXPECT_GT(g.y_range->second, 1100.0);
+}
+
+TEST_F(ReportData, ModelsRankedByLeaveOneDesignOut) {
+  auto worse = geometric_fit();
+  worse["aic"] = -100.0;  // better by AIC, worse held out: prediction decides
+  worse["leave_one_out"][0]["per_class"][0]["predicted_percent"] = 80.0;
+  worse["model"] = "exponent-constant";
+  worse["parameters"]["exponent"] = {{"value", 2.0}};
+  const auto data = report::load_report_data(
+      {run("square")}, {write("worse.json", worse.dump()), write("better.json", geometric_fit().dump())});
+  ASSERT_EQ(data.fits.size(), 2u);
+  EXPECT_NEAR(data.fits[1].loo_rmse_percentage_points, 3.0, 1e-12);  // 85 against 88
+  EXPECT_EQ(data.fits[1].loo_points, 1);
+  EXPECT_NEAR(data.fits[0].loo_max_error_percentage_points, 8.0, 1e-12);
+  EXPECT_EQ(report::rank_fits(data), (std::vector<std::size_t>{1, 0}));
+  // Without held-out results AIC decides.
+  auto a = geometric_fit(), b = worse;
+  a.erase("leave_one_out");
+  b.erase("leave_one_out");
+  const auto by_aic =
+      report::load_report_data({run("square")}, {write("a.json", a.dump()), write("b.json", b.dump())});
+  EXPECT_EQ(report::rank_fits(by_aic), (std::vector<std::size_t>{1, 0}));
+  EXPECT_EQ(report::near_mesh_diameters(data).size(), 1u);  // 2.5 mm on a 3.5 mm aperture
 }
 
 TEST(ReportCsv, QuotesAndEmptyCells) {

@@ -41,7 +41,8 @@ TEST(InlineSvg, PrologueGoneIdsAndReferencesPrefixed) {
       "<?xml version=\"1.0\"?>\n<!DOCTYPE svg>\n<svg viewBox=\"0 0 10 10\">\n<title>Gnuplot</title>\n"
       "<defs><path id='gpPt1' d='M0,0'/><clipPath id=\"c1\"><rect/></clipPath></defs>\n"
       "<g id=\"gnuplot_plot_1\"><title>gnuplot_plot_1</title><use xlink:href='#gpPt1'/>"
-      "<rect clip-path=\"url(#c1)\"/><text>grid=id='no'</text></g><g id=\"gnuplot_plot_1\"></g></svg>\n";
+      "<rect clip-path=\"url(#c1)\"/><text>grid=id='no'</text></g><g id=\"gnuplot_plot_1\"></g>"
+      "<g fill=\"none\" color=\"black\">\n\t</g><g fill=\"red\"><path d='M1,1'/></g></svg>\n";
   const auto out = report::inline_svg(svg, "f3-", "Passing <&> 'x'");
   EXPECT_EQ(out.rfind("<svg", 0), 0u) << out;
   EXPECT_EQ(out.find("<?xml"), std::string::npos);
@@ -55,6 +56,9 @@ TEST(InlineSvg, PrologueGoneIdsAndReferencesPrefixed) {
   EXPECT_NE(out.find("<title>gnuplot_plot_1</title>"), std::string::npos);  // only the document title
   EXPECT_NE(out.find("grid=id='no'"), std::string::npos);                   // not an attribute: left alone
   EXPECT_NE(out.find("id=\"f3-gnuplot_plot_1-2\""), std::string::npos) << "a repeated id made unique";
+  // gnuplot's empty style groups go (they draw nothing); a named one, or one with content, stays.
+  EXPECT_EQ(out.find("<g fill=\"none\""), std::string::npos) << out;
+  EXPECT_NE(out.find("<g fill=\"red\"><path d='M1,1'/></g>"), std::string::npos) << out;
 }
 
 TEST(GnuplotScript, QuotesAndSkipsUndefinedPoints) {
@@ -155,9 +159,11 @@ TEST_F(WithGnuplot, WholeReportIsSelfContainedAndEscaped) {
   o.pdf = true;
   o.csv_dir = (dir_ / "csv").string();
   const auto files = report::write_report(o);
-  EXPECT_EQ(files.figures, 5);
-  ASSERT_EQ(files.pdfs.size(), 5u);
-  ASSERT_EQ(files.csvs.size(), 5u);
+  // No fit: the overlays of passing, p, along-deck (2.5 mm), attempts per metre and partition; the
+  // design's p, along-deck and attempt histogram.
+  EXPECT_EQ(files.figures, 8);
+  ASSERT_EQ(files.pdfs.size(), 8u);
+  ASSERT_EQ(files.csvs.size(), 8u);
   for (const auto& p : files.pdfs) EXPECT_GT(fs::file_size(p), 1000u) << p;
   EXPECT_EQ(fs::path(files.pdfs[0]).filename(), "r_fig1.pdf");
   for (const auto& p : files.csvs) EXPECT_GT(fs::file_size(p), 40u) << p;
@@ -166,8 +172,14 @@ TEST_F(WithGnuplot, WholeReportIsSelfContainedAndEscaped) {
   ss << in.rdbuf();
   const std::string html = ss.str();
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
-  EXPECT_EQ(count(html, "<svg"), 5u);
-  EXPECT_EQ(count(html, "<figure"), 5u);
+  EXPECT_EQ(count(html, "<svg"), 8u);
+  EXPECT_EQ(count(html, "<figure"), 8u);
+  EXPECT_EQ(count(html, "data-markers=\""), 8u);
+  // The answer first: the summary of the designs comes before any figure, the per-design figures sit
+  // in collapsed sections.
+  EXPECT_LT(html.find("id=\"summary-table\""), html.find("<figure"));
+  EXPECT_NE(html.find("<details class=\"more\">"), std::string::npos);
+  EXPECT_NE(html.find("No fit files were given"), std::string::npos);
   EXPECT_EQ(html.find("<b>name</b>"), std::string::npos) << "the design name reached the page unescaped";
   EXPECT_NE(html.find("odd &lt;b&gt;name&lt;/b&gt; &amp; co"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);

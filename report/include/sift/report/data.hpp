@@ -36,6 +36,7 @@ struct ClassData {
   std::vector<std::int64_t> attempts_to_pass_histogram;  // [k-1] = passed at attempt k
   double mean_attempts_to_pass = 0;
   double geometric_law_p_value = 0;
+  double attempts_per_m = 0;  // attempts per particle per metre of deck travelled (NaN: not in the run)
 };
 
 /// A fitted model evaluated on one design with that design's feed and segments.
@@ -97,6 +98,11 @@ struct FitReport {
   bool identifiable = true;
   std::vector<LeaveOneOutRow> leave_one_out;
   std::vector<ParityPoint> parity;  // in-sample per design and class, then held-out predictions
+  /// Over every held-out class of every design (the parity points with held_out): the RMSE and the
+  /// largest absolute error, percentage points, and how many classes; NaN and 0 without any. The same
+  /// pooling as `sift study`'s fits/summary.json, so the report ranks models as the study does.
+  double loo_rmse_percentage_points = 0, loo_max_error_percentage_points = 0;
+  int loo_points = 0;
 };
 
 struct ReportData {
@@ -104,6 +110,26 @@ struct ReportData {
   std::vector<DesignReport> designs;
   std::vector<FitReport> fits;
 };
+
+/// Indices into `data.fits`, best first: by the pooled leave-one-design-out RMSE (how well a model
+/// predicts a design it was not fitted to, the question a client asks of it), then AIC, then the
+/// in-sample RMSE; fits without a statistic sort after those with one.
+std::vector<std::size_t> rank_fits(const ReportData& data);
+
+/// How many of the best-ranked models the main figures draw; the others go to collapsed sections (more
+/// curves than this on one plot cannot be told apart).
+inline constexpr std::size_t kMainModels = 3;
+
+/// Relative size d/a from which a class counts as near-mesh: the classes whose passing a design decides
+/// (below it almost everything passes on any of the designs studied, at or above 1 nothing can).
+inline constexpr double kNearMeshFrom = 0.7;
+
+/// The diameters (ascending, duplicates merged) of the classes that are near-mesh, kNearMeshFrom <= d/a
+/// < 1 with a the limiting aperture, on at least one design.
+std::vector<double> near_mesh_diameters(const ReportData& data);
+
+/// Two class diameters that are the same size (relative 1e-9).
+bool same_diameter(double a, double b);
 
 /// Parse the text of a fit.json (as `sift fit` writes it). `source` names it in errors: an unknown model,
 /// missing or out-of-range parameters, or malformed optional sections are core::InputErrors naming the

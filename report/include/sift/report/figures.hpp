@@ -38,14 +38,26 @@ struct Figure {
   std::string caption;           // what is shown, what the intervals are
   std::string x_label, y_label;  // with units
   bool log_x = false, log_y = false;
+  /// Axis ranges. build_figures widens them (contain_data) to hold every point, curve and interval end
+  /// with a margin, so whatever a builder sets is the least range shown, never a cap.
   std::optional<std::pair<double, double>> x_range, y_range;
-  std::vector<double> x_tics;     // explicit major tics (a log axis over less than a decade has too few)
-  std::string key = "top right";  // gnuplot key placement
+  std::vector<double> x_tics;  // explicit major tics (a log axis over less than a decade has too few)
+  /// gnuplot key placement: outside the plotting area, so that it never hides a point or a curve.
+  std::string key = "outside right top vertical";
+  /// A supporting figure (one per design, or the models outside the best few): the page shows it in a
+  /// collapsed section after the section's main figures.
+  bool detail = false;
   std::vector<Series> series;
 
   /// True when no series has a single finite point (nothing to draw).
   bool empty() const;
+  /// The finite points drawn with a marker (every kind but kLines): what a rendering must show.
+  std::size_t marker_count() const;
 };
+
+/// Widens `f`'s ranges to contain every finite x, y, y_low and y_high of its series with a margin of
+/// `margin` of the span on each side (in log space on a log axis, where only positive values count).
+void contain_data(Figure& f, double margin = 0.04);
 
 /// Every figure of the report, in the order they appear (sections in turn, designs in input order).
 std::vector<Figure> build_figures(const ReportData& data);
