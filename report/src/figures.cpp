@@ -48,6 +48,18 @@ Series make(std::string title, SeriesKind kind, int style) {
 // The style of reference curves (Gaudin, the parity diagonal): grey, after the designs' own styles.
 constexpr int kReferenceStyle = 7;
 
+/// The style of the model ranked `rank` (0 = best) on a figure whose style 0 is the DEM: the styles
+/// 1, 2, ... that never cycle onto the reference's colour and dash (the renderer's tables have 8), so
+/// that no model curve is mistaken for Gaudin's.
+int model_style(std::size_t rank) {
+  int s = 0;
+  for (std::size_t k = 0; k <= rank; ++k) {
+    ++s;
+    if (s % 8 == kReferenceStyle) ++s;
+  }
+  return s;
+}
+
 std::string rank_note(std::size_t shown, std::size_t total) {
   if (shown >= total) return "";
   return " The other " + std::to_string(total - shown) + " models are drawn in the collapsed figures below.";
@@ -277,7 +289,7 @@ Figure passing_figure(const ReportData& data, const DesignReport& d, const std::
   for (std::size_t r = 0; r < ranked.size(); ++r) {
     for (const auto& m : d.models) {
       if (m.fit != ranked[r]) continue;
-      Series s = make(fit_label(data.fits[m.fit]), SeriesKind::kLinesPoints, static_cast<int>(r) + 1);
+      Series s = make(fit_label(data.fits[m.fit]), SeriesKind::kLinesPoints, model_style(r));
       for (std::size_t i = 0; i < m.percent_passing.size() && i < d.classes.size(); ++i)
         push(s, to_mm(d.classes[i].diameter), m.percent_passing[i], NAN, NAN);
       f.series.push_back(std::move(s));
@@ -350,7 +362,7 @@ Figure probability_figure(const ReportData& data, const DesignReport& d,
   for (std::size_t r = 0; r < ranked.size(); ++r) {
     const auto& fit = data.fits[ranked[r]];
     if (!fit.entry.probability) continue;
-    curve(make(fit_label(fit), SeriesKind::kLines, static_cast<int>(r) + 1),
+    curve(make(fit_label(fit), SeriesKind::kLines, model_style(r)),
           [&](double dd) { return fit.entry.probability(d.design, dd, fit.theta); });
   }
   f.x_range = {{x0, x1}};

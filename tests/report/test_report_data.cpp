@@ -290,6 +290,21 @@ TEST_F(ReportData, FiguresCoverEveryDesignAndAreNonEmpty) {
   EXPECT_EQ(bare.size(), 8u);
 }
 
+TEST_F(ReportData, NoModelCurveTakesTheReferenceStyle) {
+  // Enough fits for the styles to cycle past the reference's (the renderer's tables have 8 entries).
+  std::vector<std::string> fits;
+  for (int k = 0; k < 16; ++k)
+    fits.push_back(write("fit" + std::to_string(k) + ".json", geometric_fit().dump()));
+  const auto figures = report::build_figures(report::load_report_data({run("square")}, fits));
+  const auto& p = by_id(figures, "p-attempt-square");
+  ASSERT_EQ(p.series.size(), 2u + 16u);
+  const auto& ref = p.series[1];
+  ASSERT_EQ(ref.title, "geometric (Gaudin)");
+  for (std::size_t j = 2; j < p.series.size(); ++j)
+    EXPECT_FALSE(p.series[j].color % 8 == ref.color % 8 && p.series[j].dash % 8 == ref.dash % 8)
+        << p.series[j].title << " drawn as the reference";
+}
+
 TEST(ReportFigures, RangesHoldEveryIntervalEnd) {
   // The fault of the old p-per-attempt figure: a range set from the open area, p = 0.48 above it.
   report::Figure f;
