@@ -14,6 +14,21 @@ option(SIFT_WERROR "Treat compiler warnings as errors (-Werror)" OFF)
 # values are checked by scripts/test.sh, so only they are accepted.
 set(SIFT_SANITIZE "" CACHE STRING "Sanitizers to build with: empty (none), address,undefined, or thread")
 set_property(CACHE SIFT_SANITIZE PROPERTY STRINGS "" "address,undefined" "thread")
+# The Python package (python/, docs/python.md): on by default wherever pybind11 is found (scripts/setup.sh
+# installs Debian's pybind11-dev), so that a machine without it still builds everything else.
+# Debian's python3 first: it is the interpreter apt installs numpy, pandas and pytest for (a pyenv or
+# virtualenv python3 earlier on PATH would build an extension its own packages do not go with).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND AND Python3_FOUND)
+  set(sift_python_default ON)
+else()
+  set(sift_python_default OFF)
+endif()
+option(SIFT_PYTHON "The Python package sift (pybind11 extension sift._sift; docs/python.md)" ${sift_python_default})
 option(SIFT_FUZZ "libFuzzer harnesses of the input parsers in fuzz/ (clang only; scripts/fuzz.sh)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -23,6 +38,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent code everywhere: the Python extension (python/) is a shared object that links the
+# static libraries; the cost for the executables is nil on x86-64.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(SIFT_NATIVE)
@@ -96,6 +114,13 @@ foreach(lib process_models calibration report workflows)
   endif()
 endforeach()
 add_subdirectory(apps/sift)
+if(SIFT_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "SIFT_PYTHON=ON needs pybind11 (Debian: pybind11-dev, installed by scripts/setup.sh), and "
+                        "none was found: install it, or configure with -DSIFT_PYTHON=OFF")
+  endif()
+  add_subdirectory(python)
+endif()
 
 if(SIFT_BUILD_TESTS)
   enable_testing()

@@ -4,7 +4,8 @@
 # Set SIFT_WITH_CHROMIUM=1 to also install the headless browser used by the report test.
 # clang-format: the format check (scripts/check_format.sh). clang, its sanitizer run times
 # (libclang-rt-dev: not pulled in without recommends) and LLVM's OpenMP with Archer (libomp-dev): the
-# ThreadSanitizer build (docs/testing.md).
+# ThreadSanitizer build (docs/testing.md). pybind11 and the python3 packages: the Python package
+# (python/, docs/python.md) and its tests; pandas and matplotlib for the DataFrames and the examples.
 set -euo pipefail
 
 packages=(
@@ -16,6 +17,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   clang-format
   clang libclang-rt-dev libomp-dev
+  pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest python3-matplotlib
 )
 if [[ "${SIFT_WITH_CHROMIUM:-0}" == "1" ]]; then
   packages+=(chromium)

@@ -1,0 +1,549 @@
+"""sift from Python: cases, runs, fits, predictions, simulations and the workflows of the `sift` command
+line, on the same libraries (docs/python.md).
+
+    import sift
+    case = sift.load_case("data/cases/base.toml")
+    case.deck.aperture_y_mm = 7
+    case.write("ay7.toml")
+    sift.simulate(case, "ay7.h5", threads=2)
+    run = sift.read_run("ay7.h5")
+    fit = sift.fit(["ay7.h5", "base.h5"], model="reid-kinetic")
+    fit.predict({"aperture_y_mm": [5, 6, 7]}, case=case)
+
+The compiled half (sift._sift) calls the library functions the matching command calls; this package turns
+what they return into objects, numpy arrays and (when pandas is installed) DataFrames.
+"""
+
+import json
+import math
+import os
+import shutil
+import subprocess
+import tomllib
+
+import numpy as np
+
+from . import _sift
+from . import _toml
+from ._errors import InputError, RuntimeFailure
+
+__all__ = [
+    "Case", "Fit", "InputError", "Prediction", "Run", "RuntimeFailure", "case_schema", "executable",
+    "explore", "fit", "list_models", "load_case", "load_fit", "optimize", "passage", "read_run", "report",
+    "simulate", "study",
+]
+
+
+# ---- the sift executable: the parent of the DEM runs of study, explore and optimize (children, as the
+# command line runs them: sift/workflows/child.hpp), and what passage runs.
+def executable():
+    """The `sift` binary the package runs: $SIFT_EXECUTABLE, else the one it was built (or installed) with,
+    else `sift` on PATH."""
+    env = os.environ.get("SIFT_EXECUTABLE")
+    if env:
+        return env
+    try:
+        from ._paths import SIFT_EXECUTABLE
+    except ImportError:
+        SIFT_EXECUTABLE = ""
+    if SIFT_EXECUTABLE and os.access(SIFT_EXECUTABLE, os.X_OK):
+        return SIFT_EXECUTABLE
+    found = shutil.which("sift")
+    if found:
+        return found
+    raise RuntimeFailure("no sift executable: set SIFT_EXECUTABLE to the path of the sift binary")
+
+
+def _pandas():
+    try:
+        import pandas
+    except ImportError:
+        return None
+    return pandas
+
+
+# ---- cases ---------------------------------------------------------------------------------------------
+_SCHEMA = _sift.case_schema()
+_KEYS = {(k["section"], k["key"]): k for k in _SCHEMA}
+_SECTIONS = list(dict.fromkeys(k["section"] for k in _SCHEMA))
+
+
+def case_schema():
+    """Every case key (core/case_schema.hpp): section, key, field, unit, kind, range, default, meaning."""
+    return [dict(k) for k in _SCHEMA]
+
+
+def _num(v):
+    # As the loader's messages quote a number: 10 significant digits (core::detail::fmt_num).
+    return "inf" if v == math.inf else "%.10g" % v
+
+
+def _in_range(k, v, hi_value):
+    hi = hi_value if k["hi_key"] else k["hi"]
+    lo_ok = v > k["lo"] if k["lo_open"] else v >= k["lo"]
+    hi_ok = v < hi if k["hi_open"] else v <= hi
+    return lo_ok and hi_ok
+
+
+def _range_text(k, hi_value):
+    if not k["hi_key"]:
+        return k["range"]
+    return ("(" if k["lo_open"] else "[") + _num(k["lo"]) + ", " + _num(hi_value) + (")" if k["hi_open"] else "]")
+
+
+class _Section:
+    """One [section] of a case: its keys as attributes, checked against the schema when set."""
+
+    def __init__(self, case, name):
+        object.__setattr__(self, "_case", case)
+        object.__setattr__(self, "_name", name)
+
+    def _key(self, key):
+        k = _KEYS.get((self._name, key))
+        if k is None:
+            names = ", ".join(kk for (s, kk) in _KEYS if s == self._name)
+            raise InputError(f"{self._name}.{key} = (unknown key): allowed one of {names}",
+                             f"{self._name}.{key}", "(unknown key)", "one of " + names)
+        return k
+
+    def __getattr__(self, key):
+        if key.startswith("_"):
+            raise AttributeError(key)
+        k = self._key(key)
+        table = self._case._data.get(self._name, {})
+        if key in table:
+            return table[key]
+        return k["default"]  # None for a key the loader derives (run.time_step_s: automatic)
+
+    def __setattr__(self, key, value):
+        k = self._key(key)
+        value = self._case._check(k, value)
+        self._case._data.setdefault(self._name, {})[key] = value
+        self._case._source = None  # no longer the file's text
+
+    def __delattr__(self, key):
+        k = self._key(key)
+        if k["required"]:
+            raise InputError(f"{k['field']} = (missing): allowed a value (the key is required)", k["field"],
+                             "(missing)", "a value (the key is required)")
+        self._case._data.get(self._name, {}).pop(key, None)
+        self._case._source = None
+
+    def __dir__(self):
+        return [kk for (s, kk) in _KEYS if s == self._name]
+
+    def __repr__(self):
+        return f"[{self._name}] " + repr(self._case._data.get(self._name, {}))
+
+    def to_dict(self):
+        return dict(self._case._data.get(self._name, {}))
+
+
+class Case:
+    """A case file (docs/user-guide.md, "Case files"): sections and keys as the case schema has them.
+
+    case.deck.aperture_y_mm = 7 checks the value against the key's range at once (InputError, as the
+    loader would say it); case.write(path) checks the whole case with the loader itself (the rules that
+    tie keys together: pitches, mass fractions, the time step) before it writes."""
+
+    def __init__(self, data, path=None, source=None):
+        object.__setattr__(self, "_data", data)
+        object.__setattr__(self, "path", path)
+        object.__setattr__(self, "_source", source)  # the file's text while unchanged
+
+    def __getattr__(self, name):
+        if name in _SECTIONS:
+            return _Section(self, name)
+        raise AttributeError(name)
+
+    def __setattr__(self, name, value):
+        if name.startswith("_"):
+            object.__setattr__(self, name, value)
+            return
+        raise AttributeError(f"set a key of a section (case.deck.aperture_y_mm = 7), not {name}")
+
+    def __getitem__(self, field):
+        section, key = field.split(".", 1)
+        return getattr(_Section(self, section), key)
+
+    def __setitem__(self, field, value):
+        section, key = field.split(".", 1)
+        setattr(_Section(self, section), key, value)
+
+    def __dir__(self):
+        return list(_SECTIONS) + ["write", "to_toml", "validate", "to_dict", "path", "copy"]
+
+    def _check(self, k, value):
+        field = k["field"]
+        kind = k["kind"]
+        if kind == "string":
+            if not isinstance(value, str):
+                raise InputError(f"{field} = {value!r}: allowed a string", field, repr(value), "a string")
+            return value
+        if kind == "number_array":
+            values = [self._check(dict(k, kind="number", field=f"{field}[{i}]"), v) for i, v in enumerate(value)]
+            if not values:
+                raise InputError(f"{field} = []: allowed a non-empty array", field, "[]", "a non-empty array")
+            return values
+        if kind == "integer":
+            if isinstance(value, bool) or int(value) != value:
+                raise InputError(f"{field} = {value!r}: allowed an integer", field, repr(value), "an integer")
+            value = int(value)
+        else:
+            if isinstance(value, bool):
+                raise InputError(f"{field} = {value!r}: allowed a number", field, repr(value), "a number")
+            value = float(value)
+        hi_value = None
+        if k["hi_key"]:
+            s, kk = k["hi_key"].split(".", 1)
+            hi_value = self._data.get(s, {}).get(kk)
+        if not math.isfinite(value) or (hi_value is not None or not k["hi_key"]) and not _in_range(k, value, hi_value):
+            allowed = _range_text(k, hi_value) if hi_value is not None or not k["hi_key"] else k["range"]
+            raise InputError(f"{field} = {_num(value)}: allowed {allowed}", field, _num(value), allowed)
+        return value
+
+    def to_toml(self):
+        """The case as TOML: the file's own text while nothing was changed, else the keys written anew."""
+        if self._source is not None:
+            return self._source
+        return _toml.dumps(self._data)
+
+    def validate(self):
+        """Checks the case with the loader (`sift simulate`'s checks); returns what it derived (time step,
+        segments, ...). InputError when the case is not valid."""
+        return _sift.check_case(self.to_toml(), self.path or "<case>")
+
+    def write(self, path):
+        """Writes the case to `path` (TOML) after validate(); the case's path becomes `path`."""
+        text = self.to_toml()
+        _sift.check_case(text, str(path))
+        tmp = f"{path}.tmp"
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+        object.__setattr__(self, "path", str(path))
+
+    def copy(self):
+        return Case(json.loads(json.dumps(self._data)), self.path, self._source)
+
+    def to_dict(self):
+        return json.loads(json.dumps(self._data))
+
+    def __repr__(self):
+        name = self._data.get("deck", {}).get("name", "")
+        return f"<sift.Case {name!r} from {self.path}>"
+
+
+def load_case(path):
+    """Reads and validates a case file as `sift simulate` does (InputError for a bad one)."""
+    info = _sift.load_case(str(path))
+    text = info["source_text"]
+    return Case(tomllib.loads(text), str(path), text)
+
+
+def _case_text(case):
+    """(text, origin) of a case given as a Case or a path."""
+    if isinstance(case, Case):
+        return case.to_toml(), case.path or "<case>"
+    info = _sift.load_case(str(case))
+    return info["source_text"], str(case)
+
+
+# ---- runs ----------------------------------------------------------------------------------------------
+_ATTEMPT_OUTCOMES = np.array(["failure", "pass", "open"])
+_OUTFLOW_KINDS = np.array(["undersize", "oversize"])
+
+
+class Run:
+    """One run file, read as `sift attempts` reads it: `json` is the document `sift attempts --json`
+    prints, `classes` its per-class summary (a DataFrame with pandas, else a numpy structured array), and
+    the event tables (attempts, outflow, feed) are read when first asked for."""
+
+    _SCALARS = ["diameter_mm", "fed_count", "fed_mass_kg", "passed_count", "passed_mass_kg", "leaving_count",
+                "leaving_mass_kg", "percent_passing", "percent_passing_ci_low", "percent_passing_ci_high",
+                "passing_dispersion", "attempts", "passes", "p_per_attempt", "p_per_attempt_ci_low",
+                "p_per_attempt_ci_high", "p_dispersion", "life_table_particles", "constant_hazard_p_value",
+                "mean_attempts_to_pass", "geometric_law_p_value", "attempts_per_m", "mean_residence_time_s"]
+
+    def __init__(self, path, document):
+        self.path = path
+        self.json = document
+        self._tables = {}
+
+    def __getattr__(self, name):
+        if name.startswith("_") or name not in self.json:
+            raise AttributeError(name)
+        return self.json[name]
+
+    @property
+    def case(self):
+        """The case the run was made with (its echo in the run file)."""
+        text = self.json["case_toml"]
+        return Case(tomllib.loads(text), None, text)
+
+    def class_array(self):
+        """The per-class summary as a numpy structured array (null statistics as NaN)."""
+        rows = self.json["classes"]
+        dtype = [(k, "f8") for k in self._SCALARS]
+        out = np.zeros(len(rows), dtype=dtype)
+        for i, r in enumerate(rows):
+            for k in self._SCALARS:
+                v = r.get(k)
+                out[k][i] = np.nan if v is None else v
+        return out
+
+    @property
+    def classes(self):
+        pd = _pandas()
+        a = self.class_array()
+        return pd.DataFrame(a) if pd else a
+
+    def events(self, table):
+        """One event table ("attempts", "outflow" or "feed") as a numpy structured array."""
+        if table not in self._tables:
+            cols = _sift.read_events(self.path, table)
+            n = len(cols["time_s"])
+            dtype = [(k, v.dtype) for k, v in cols.items()]
+            a = np.zeros(n, dtype=dtype)
+            for k, v in cols.items():
+                a[k] = v
+            self._tables[table] = a
+        return self._tables[table]
+
+    def frame(self, table):
+        """One event table as a DataFrame (needs pandas), with outcome / kind spelled out."""
+        pd = _pandas()
+        if pd is None:
+            raise RuntimeFailure("pandas is not installed: use Run.events() for numpy arrays")
+        df = pd.DataFrame(self.events(table))
+        if table == "attempts":
+            df["outcome"] = pd.Categorical(_ATTEMPT_OUTCOMES[df["outcome"].to_numpy()], categories=_ATTEMPT_OUTCOMES)
+        if table == "outflow":
+            df["kind"] = pd.Categorical(_OUTFLOW_KINDS[df["kind"].to_numpy()], categories=_OUTFLOW_KINDS)
+        return df
+
+    @property
+    def attempts(self):
+        return self.frame("attempts") if _pandas() else self.events("attempts")
+
+    @property
+    def outflow(self):
+        return self.frame("outflow") if _pandas() else self.events("outflow")
+
+    @property
+    def feed(self):
+        return self.frame("feed") if _pandas() else self.events("feed")
+
+    def __repr__(self):
+        return f"<sift.Run {self.json.get('design')!r} {self.path}: {len(self.json['classes'])} classes>"
+
+
+def read_run(path, steady_from=None):
+    """Reads a run file as `sift attempts RUN.h5 [--steady-from S]` does."""
+    return Run(str(path), json.loads(_sift.read_run_json(str(path), steady_from)))
+
+
+# ---- fits and predictions ------------------------------------------------------------------------------
+def list_models():
+    """The models `sift fit --list-models` lists, with their parameters."""
+    return _sift.list_models()
+
+
+def _paths(data):
+    if isinstance(data, (str, os.PathLike)):
+        return [str(data)]
+    return [str(p) for p in data]
+
+
+class Fit:
+    """A calibrated model: what `sift fit --json` prints (`json`) and the fit file it writes (`file`)."""
+
+    def __init__(self, file_document, path=None):
+        self.file = file_document
+        self.path = path
+
+    @property
+    def json(self):
+        return {k: v for k, v in self.file.items() if k not in ("data", "sift_version")}
+
+    def __getattr__(self, name):
+        if name.startswith("_") or name not in self.file:
+            raise AttributeError(name)
+        return self.file[name]
+
+    @property
+    def values(self):
+        """name -> fitted value (SI)."""
+        return {n: p["value"] for n, p in self.file["parameters"].items()}
+
+    @property
+    def intervals(self):
+        """name -> (low, high) of the fit's confidence interval (None where undefined)."""
+        return {n: (p["ci_low"], p["ci_high"]) for n, p in self.file["parameters"].items()}
+
+    def write(self, path):
+        tmp = f"{path}.tmp"
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(json.dumps(self.file, indent=2) + "\n")
+        os.replace(tmp, path)
+        self.path = str(path)
+
+    def predict(self, designs=None, case=None, bands=False):
+        """Predicts designs as `sift predict FIT.json CASE` does, many at once.
+
+        `case`: the case (Case or path) that gives the feed, the segments and every design key not in
+        `designs`. `designs`: None (the case's own design), or columns of design keys, the ones
+        `sift predict --vary` sweeps ("aperture_y_mm" or "deck.aperture_y_mm", in the key's unit), as a
+        dict of arrays or a DataFrame. `bands`: also the fit's intervals (slower: the delta method costs
+        2k + 1 predictions per design). Returns a Prediction."""
+        if case is None:
+            raise InputError("case = (missing): allowed a case (sift.Case or a path) for the feed and design",
+                             "case", "(missing)", "a case (sift.Case or a path) for the feed and design")
+        text, origin = _case_text(case)
+        columns = {}
+        index = None
+        if designs is not None:
+            pd = _pandas()
+            if pd is not None and isinstance(designs, pd.DataFrame):
+                index = designs.index
+                items = designs.items()
+            else:
+                items = dict(designs).items()
+            for name, values in items:
+                columns[str(name)] = np.ascontiguousarray(np.atleast_1d(np.asarray(values, dtype=np.float64)))
+        fit_text = json.dumps(self.file)
+        result = _sift.predict(fit_text, self.path or "<fit>", text, origin, columns, bands)
+        return Prediction(result, columns, index)
+
+    def __repr__(self):
+        return f"<sift.Fit {self.file['model']}: R^2 {self.file.get('r2')}, AIC {self.file.get('aic')}>"
+
+
+class Prediction:
+    """Predicted passings of n designs: `percent_passing` (n x classes), `d50_mm`, `ep_mm`,
+    `imperfection`, ... (length n), and with bands their `_ci_low` / `_ci_high`; `frame()` as a DataFrame."""
+
+    def __init__(self, result, columns, index=None):
+        self._r = result
+        self.designs = columns
+        self._index = index
+
+    def __getattr__(self, name):
+        if name.startswith("_") or name not in self._r:
+            raise AttributeError(name)
+        return self._r[name]
+
+    def __len__(self):
+        return len(self._r["d50_mm"])
+
+    def keys(self):
+        return self._r.keys()
+
+    def frame(self):
+        """One row per design: its design columns, the partition figures, % passing per class."""
+        pd = _pandas()
+        if pd is None:
+            raise RuntimeFailure("pandas is not installed: use the Prediction's arrays")
+        cols = dict(self.designs)
+        for k in ("d50_mm", "d25_mm", "d75_mm", "ep_mm", "imperfection", "sharpness"):
+            cols[k] = self._r[k]
+        for j, d in enumerate(self._r["diameter_mm"]):
+            cols[f"passing_{d:g}mm"] = self._r["percent_passing"][:, j]
+            if self._r["intervals"]:
+                cols[f"passing_{d:g}mm_ci_low"] = self._r["percent_passing_ci_low"][:, j]
+                cols[f"passing_{d:g}mm_ci_high"] = self._r["percent_passing_ci_high"][:, j]
+        return pd.DataFrame(cols, index=self._index)
+
+
+def fit(data, model, output=None, along_deck=False, p_attempt=False, overall=True, leave_one_out=True,
+        global_="direct-l"):
+    """Calibrates `model` to `data` as `sift fit DATA... --model MODEL` does: run files, measured CSV,
+    probe JSON, or study summaries (summaries/NAME.json). With `output` the fit file is written there
+    (its sources relative to it, as `sift fit -o` writes them). Returns a Fit."""
+    paths = _paths(data)
+    _, file_text = _sift.fit(paths, model, overall, along_deck, p_attempt, leave_one_out, global_,
+                             str(output) if output else "")
+    f = Fit(json.loads(file_text))
+    if output:
+        f.write(output)
+    return f
+
+
+def load_fit(path):
+    """A fit file that `sift fit` (or sift.fit) wrote."""
+    with open(path, encoding="utf-8") as fh:
+        try:
+            document = json.load(fh)
+        except json.JSONDecodeError as e:
+            raise InputError(f"fit file = {path}: allowed a JSON document ({e})", "fit file", str(path),
+                             "a JSON document") from None
+    return Fit(document, str(path))
+
+
+# ---- simulations and workflows -------------------------------------------------------------------------
+def simulate(case, out, threads=None, end_time=None, resume=False, progress=None, seed=None):
+    """Runs the DEM of `case` (Case or path) into the run file `out`, as `sift simulate CASE -o OUT` does,
+    in this process with the GIL released.
+
+    `progress(p)`: called every 0.01 s of simulated time with a dict (time_s, end_time_s, on_deck,
+    passed, oversize, fed). Ctrl-C (KeyboardInterrupt), or any exception the callback raises, stops the
+    run at its next checkpoint, once that is published: the run file is whole and `resume=True` continues
+    it to the result of an uninterrupted run. A second Ctrl-C stops at once (the run file then holds the
+    checkpoint before). Returns a dict: run_file, time_s, wall_s, threads, resumed_from_s."""
+    text, origin = _case_text(case)
+    return _sift.simulate(text, origin, str(out), int(threads or 0), end_time, seed, bool(resume), progress)
+
+
+def study(study_file, out, concurrent=None, no_run=False, progress_every=30.0, log=None):
+    """`sift study STUDY -o OUT`: its runs as `sift simulate` children of executable(), then the analysis.
+    `log(line)` receives the progress lines (None: stderr). Returns what it wrote (dir, runs, models)."""
+    return _sift.study(str(study_file), str(out), -1 if concurrent is None else int(concurrent), bool(no_run),
+                       float(progress_every), executable(), os.environ.get("SIFT_GNUPLOT", ""), log)
+
+
+def explore(space_file, out, threads=0, progress_every=30.0, log=None):
+    """`sift explore SPACE -o OUT`: returns the rounds document (`sift explore --json`)."""
+    return json.loads(_sift.explore(str(space_file), str(out), int(threads), float(progress_every),
+                                    executable(), log))
+
+
+def optimize(goal_file, output=None, verify=False, verify_end_time=None, threads=None, log=None):
+    """`sift optimize GOAL [-o OUTPUT] [--verify]`: returns the document `sift optimize --json` prints."""
+    return json.loads(_sift.optimize(str(goal_file), str(output) if output else "", bool(verify),
+                                     verify_end_time, threads, executable(), log))
+
+
+def report(runs, output, fits=(), pdf=False, csv_dir=None):
+    """`sift report RUNS... [--fit FIT...] -o OUTPUT`: returns the files written (html, pdfs, csvs)."""
+    return _sift.report(_paths(runs), _paths(fits), str(output), bool(pdf), str(csv_dir) if csv_dir else "",
+                        os.environ.get("SIFT_GNUPLOT", ""))
+
+
+def passage(case, diameters_mm, trials=1000, seed=None, threads=0, max_attempts=20, max_time_s=1.0,
+            static_deck=False, vertical=False):
+    """`sift passage CASE --diameters-mm ... --json`: the passage probe, run by executable() (its results
+    document). InputError / RuntimeFailure as the command's exit status says."""
+    path = case.path if isinstance(case, Case) else str(case)
+    if isinstance(case, Case) and (case._source is None or path is None):
+        raise InputError("case = (unsaved): allowed a case written to a file (case.write(path))", "case",
+                         "(unsaved)", "a case written to a file (case.write(path))")
+    args = [executable(), "passage", path, "--json", "--trials", str(int(trials)),
+            "--threads", str(int(threads)), "--max-attempts", str(int(max_attempts)),
+            "--max-time-s", repr(float(max_time_s)),
+            "--diameters-mm", ",".join(repr(float(d)) for d in np.atleast_1d(diameters_mm))]
+    if seed is not None:
+        args += ["--seed", str(int(seed))]
+    if static_deck:
+        args.append("--static")
+    if vertical:
+        args.append("--vertical")
+    proc = subprocess.run(args, capture_output=True, text=True)
+    if proc.returncode != 0:
+        message = proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else f"exit {proc.returncode}"
+        message = message.removeprefix("sift: error: ").removeprefix("sift: failure: ")
+        if proc.returncode == 2:
+            field, _, rest = message.partition(" = ")
+            value, _, allowed = rest.partition(": allowed ")
+            raise InputError(message, field, value, allowed)
+        raise RuntimeFailure(message)
+    return json.loads(proc.stdout)

@@ -1,0 +1,122 @@
+"""Fits and predictions: the same numbers as `sift fit --json` and `sift predict --json`, vectorised
+predictions over many designs, and their speed."""
+
+import json
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import sift
+from conftest import REPO, cli_json
+
+MODEL = "shape-constant"
+BASE = REPO / "data" / "cases" / "base.toml"
+
+
+@pytest.fixture(scope="module")
+def fitted(summaries, tmp_path_factory):
+    out = tmp_path_factory.mktemp("fit") / "fit.json"
+    return sift.fit(summaries, model=MODEL, output=out), out
+
+
+def test_list_models():
+    names = [m["name"] for m in sift.list_models()]
+    assert MODEL in names and len(names) == len(set(names))
+
+
+def test_fit_is_the_commands(exe, fitted, summaries, tmp_path):
+    f, _ = fitted
+    cli = cli_json(exe, "fit", *summaries, "--model", MODEL, "-o", tmp_path / "cli.json", "--json")
+    assert f.json == cli
+    assert f.model == MODEL
+    assert set(f.values) == set(cli["parameters"])
+    for name, (lo, hi) in f.intervals.items():
+        assert lo <= f.values[name] <= hi
+    assert f.aic == cli["aic"]
+    assert [l["design"] for l in f.leave_one_out] == [l["design"] for l in cli["leave_one_out"]]
+    assert len(f.leave_one_out) == len(summaries)
+
+
+def test_fit_file_reads_back(fitted):
+    f, path = fitted
+    again = sift.load_fit(path)
+    assert again.file == json.loads(path.read_text())
+    assert again.values == f.values
+
+
+def test_predict_is_the_commands(exe, fitted):
+    f, path = fitted
+    cli = cli_json(exe, "predict", path, BASE, "--json")
+    p = f.predict(case=BASE, bands=True)
+    assert len(p) == 1 and p.intervals
+    for k, c in enumerate(cli["classes"]):
+        assert p.percent_passing[0, k] == pytest.approx(c["percent_passing"], rel=1e-12, abs=1e-12)
+        assert p.percent_passing_ci_low[0, k] == pytest.approx(c["percent_passing_ci_low"], rel=1e-12, abs=1e-12)
+        assert p.percent_passing_ci_high[0, k] == pytest.approx(c["percent_passing_ci_high"], rel=1e-12, abs=1e-12)
+    for key in ("d50_mm", "ep_mm", "imperfection", "d50_mm_ci_low", "d50_mm_ci_high"):
+        assert getattr(p, key)[0] == pytest.approx(cli[key], rel=1e-12)
+    assert p.parameters == cli["parameters"]
+
+
+def test_predict_sweep_is_the_commands(exe, fitted):
+    f, path = fitted
+    cli = cli_json(exe, "predict", path, BASE, "--json", "--vary", "deck.aperture_y_mm=3:9:7")
+    p = f.predict({"deck.aperture_y_mm": np.linspace(3, 9, 7)}, case=BASE, bands=True)
+    for i, row in enumerate(cli["sweep"]):
+        assert p.d50_mm[i] == pytest.approx(row["d50_mm"], rel=1e-12)
+        assert [c["percent_passing"] for c in row["classes"]] == pytest.approx(list(p.percent_passing[i]), rel=1e-12)
+        assert p.d50_mm_ci_high[i] == pytest.approx(row["d50_mm_ci_high"], rel=1e-12)
+    # a longer slot passes more of every class below it
+    assert np.all(np.diff(p.percent_passing[:, 0]) >= 0)
+
+
+def test_predict_from_a_dataframe(fitted):
+    f, _ = fitted
+    designs = pd.DataFrame({"aperture_x_mm": [3.5, 7.0, 3.5], "aperture_y_mm": [3.5, 3.5, 7.0]},
+                           index=["base", "ax7", "ay7"])
+    p = f.predict(designs, case=BASE)
+    frame = p.frame()
+    assert list(frame.index) == ["base", "ax7", "ay7"]
+    one = f.predict({"aperture_x_mm": [7.0], "aperture_y_mm": [3.5]}, case=BASE)
+    assert frame.loc["ax7", "d50_mm"] == one.d50_mm[0]
+    assert not p.intervals and "percent_passing_ci_low" not in p.keys()
+
+
+def test_predict_throughput(fitted):
+    """10^5 designs in under a second (docs/python.md quotes the measured rate)."""
+    f, _ = fitted
+    n = 100_000
+    rng = np.random.default_rng(1)
+    designs = {"aperture_x_mm": rng.uniform(3, 14, n), "aperture_y_mm": rng.uniform(3, 14, n)}
+    f.predict({k: v[:10] for k, v in designs.items()}, case=BASE)  # warm: the case read, the model found
+    t0 = time.perf_counter()
+    p = f.predict(designs, case=BASE)
+    elapsed = time.perf_counter() - t0
+    print(f"\npredict: {n} designs in {elapsed:.3f} s ({n / elapsed:.3g} designs/s)")
+    assert p.percent_passing.shape == (n, 4) or p.percent_passing.shape[0] == n
+    assert np.all((p.percent_passing >= 0) & (p.percent_passing <= 100))
+    assert elapsed < 1.0
+
+
+def test_predict_errors(fitted):
+    f, _ = fitted
+    with pytest.raises(sift.InputError) as e:
+        f.predict({"width_mm": [65.0]}, case=BASE)  # not sweepable: a width is whole pitches
+    assert e.value.field == "designs"
+    with pytest.raises(sift.InputError) as e:
+        f.predict({"aperture_y_mm": [3.0, -1.0]}, case=BASE)
+    assert e.value.field == "deck.aperture_y_mm" and e.value.value == "-1"
+    with pytest.raises(sift.InputError):
+        f.predict({"aperture_y_mm": [3.0, 4.0], "aperture_x_mm": [3.0]}, case=BASE)
+
+
+def test_fit_errors(summaries, tmp_path):
+    with pytest.raises(sift.InputError) as e:
+        sift.fit(summaries, model="no-such-model")
+    assert e.value.field == "--model"
+    with pytest.raises(sift.InputError):
+        sift.fit([], model=MODEL)
+    with pytest.raises(sift.InputError):
+        sift.fit([tmp_path / "missing.csv"], model=MODEL)

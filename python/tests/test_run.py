@@ -1,0 +1,60 @@
+"""Run files: the per-class summary is `sift attempts --json`'s, and the event tables agree with it."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import sift
+from conftest import cli_json
+
+
+def test_summary_is_the_commands(exe, tiny_run):
+    run_file, _ = tiny_run
+    run = sift.read_run(run_file)
+    assert run.json == cli_json(exe, "attempts", run_file, "--json")
+    later = sift.read_run(run_file, steady_from=0.2)
+    assert later.json == cli_json(exe, "attempts", run_file, "--json", "--steady-from", "0.2")
+    assert later.json["classes"] != run.json["classes"]  # the window matters
+
+
+def test_class_table(tiny_run):
+    run = sift.read_run(tiny_run[0])
+    table = run.classes
+    assert isinstance(table, pd.DataFrame)
+    assert list(table["diameter_mm"]) == [2.0, 3.0, 4.0]
+    for row, doc in zip(table.itertuples(), run.json["classes"]):
+        assert row.percent_passing == doc["percent_passing"]
+        assert row.passed_count == doc["passed_count"]
+    a = run.class_array()
+    assert a.dtype.names[0] == "diameter_mm"
+    assert np.array_equal(a["fed_count"], table["fed_count"].to_numpy())
+
+
+def test_event_tables_agree_with_the_summary(tiny_run):
+    run = sift.read_run(tiny_run[0])
+    out = run.events("outflow")
+    feed = run.events("feed")
+    attempts = run.events("attempts")
+    assert out.dtype["particle"] == np.uint64 and attempts.dtype["outcome"] == np.uint8
+    summary = run.json["run_summary"]
+    for k, s in enumerate(summary):
+        assert np.count_nonzero((out["size_class"] == k) & (out["kind"] == 0)) == s["undersize_count"]
+        assert np.count_nonzero((out["size_class"] == k) & (out["kind"] == 1)) == s["oversize_count"]
+        assert np.count_nonzero(feed["size_class"] == k) == s["fed_count"]
+    # every undersize particle's last attempt passed
+    passes = attempts[attempts["outcome"] == 1]
+    assert set(passes["particle"]) == set(out[out["kind"] == 0]["particle"])
+    frame = run.attempts
+    assert isinstance(frame, pd.DataFrame) and len(frame) == len(attempts)
+    assert set(frame["outcome"].cat.categories) == {"failure", "pass", "open"}
+    assert (run.outflow["kind"] == "undersize").sum() == sum(s["undersize_count"] for s in summary)
+
+
+def test_errors(tmp_path):
+    not_a_run = tmp_path / "x.h5"
+    not_a_run.write_text("no")
+    with pytest.raises(sift.InputError) as e:
+        sift.read_run(not_a_run)
+    assert str(not_a_run) in str(e.value)
+    with pytest.raises(sift.InputError):
+        sift.read_run(tmp_path / "missing.h5")
