@@ -29,7 +29,7 @@ from ._errors import InputError, RuntimeFailure
 
 __all__ = [
     "Case", "Fit", "InputError", "Prediction", "Run", "RuntimeFailure", "case_schema", "executable",
-    "explore", "fit", "list_models", "load_case", "load_fit", "optimize", "passage", "read_run", "report",
+    "explore", "fit", "last_checkpoint_time", "list_models", "load_case", "load_fit", "optimize", "passage", "read_run", "report",
     "simulate", "study",
 ]
 
@@ -338,6 +338,12 @@ class Run:
         return f"<sift.Run {self.json.get('design')!r} {self.path}: {len(self.json['classes'])} classes>"
 
 
+def last_checkpoint_time(path):
+    """The simulated time of a run file's last checkpoint (0 when it has none), without reading its tables:
+    where `simulate(..., resume=True)` continues from."""
+    return _sift.last_checkpoint_time(str(path))
+
+
 def read_run(path, steady_from=None):
     """Reads a run file as `sift attempts RUN.h5 [--steady-from S]` does."""
     return Run(str(path), json.loads(_sift.read_run_json(str(path), steady_from)))
@@ -349,7 +355,7 @@ def list_models():
     return _sift.list_models()
 
 
-def _paths(data):
+def _path_list(data):
     if isinstance(data, (str, os.PathLike)):
         return [str(data)]
     return [str(p) for p in data]
@@ -460,7 +466,7 @@ def fit(data, model, output=None, along_deck=False, p_attempt=False, overall=Tru
     """Calibrates `model` to `data` as `sift fit DATA... --model MODEL` does: run files, measured CSV,
     probe JSON, or study summaries (summaries/NAME.json). With `output` the fit file is written there
     (its sources relative to it, as `sift fit -o` writes them). Returns a Fit."""
-    paths = _paths(data)
+    paths = _path_list(data)
     _, file_text = _sift.fit(paths, model, overall, along_deck, p_attempt, leave_one_out, global_,
                              str(output) if output else "")
     f = Fit(json.loads(file_text))
@@ -515,7 +521,7 @@ def optimize(goal_file, output=None, verify=False, verify_end_time=None, threads
 
 def report(runs, output, fits=(), pdf=False, csv_dir=None):
     """`sift report RUNS... [--fit FIT...] -o OUTPUT`: returns the files written (html, pdfs, csvs)."""
-    return _sift.report(_paths(runs), _paths(fits), str(output), bool(pdf), str(csv_dir) if csv_dir else "",
+    return _sift.report(_path_list(runs), _path_list(fits), str(output), bool(pdf), str(csv_dir) if csv_dir else "",
                         os.environ.get("SIFT_GNUPLOT", ""))
 
 

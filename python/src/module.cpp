@@ -401,7 +401,12 @@ py::dict simulate(const std::string& case_text, const std::string& case_path, co
   if (seed) c.run.seed = *seed;
   if (threads == 0) threads = core::default_threads();
 
-  workflows::lock_run_file(output, "-o");
+  // Released when this call ends (the lock is the process's otherwise, and a Python session may resume
+  // the same run file later in the same process).
+  struct Lock {
+    int fd;
+    ~Lock() { close(fd); }
+  } lock{workflows::lock_run_file(output, "-o")};
   std::unique_ptr<core::RunFileWriter> out;
   std::vector<std::byte> state;
   bool resumed = false;
@@ -438,7 +443,8 @@ py::dict simulate(const std::string& case_text, const std::string& case_path, co
         py::gil_scoped_acquire gil;
         try {
           if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-          if (!progress.is_none())
+          // Once a stop is asked for, the callback is not called again: only a second Ctrl-C counts.
+          if (!progress.is_none() && !raised)
             progress(py::dict(py::arg("time_s") = p.time_s, py::arg("end_time_s") = p.end_time_s,
                               py::arg("on_deck") = p.on_deck, py::arg("passed") = p.passed,
                               py::arg("oversize") = p.oversize, py::arg("fed") = p.fed));
@@ -577,6 +583,7 @@ PYBIND11_MODULE(_sift, m) {
   m.def("load_case", &load_case, py::arg("path"));
   m.def("check_case", &check_case, py::arg("text"), py::arg("origin"));
   m.def("read_run_json", &read_run_json, py::arg("path"), py::arg("steady_from") = py::none());
+  m.def("last_checkpoint_time", &core::last_checkpoint_time, py::arg("path"));
   m.def("read_events", &read_events, py::arg("path"), py::arg("table"));
   m.def("list_models", &list_models);
   m.def("fit", &fit, py::arg("inputs"), py::arg("model"), py::arg("overall"), py::arg("along_deck"),

@@ -62,7 +62,7 @@ def test_predict_is_the_commands(exe, fitted):
 
 def test_predict_sweep_is_the_commands(exe, fitted):
     f, path = fitted
-    cli = cli_json(exe, "predict", path, BASE, "--json", "--vary", "deck.aperture_y_mm=3:9:7")
+    cli = cli_json(exe, "predict", path, BASE, "--json", "--vary", "aperture_y_mm=3:9:7")
     p = f.predict({"deck.aperture_y_mm": np.linspace(3, 9, 7)}, case=BASE, bands=True)
     for i, row in enumerate(cli["sweep"]):
         assert p.d50_mm[i] == pytest.approx(row["d50_mm"], rel=1e-12)

@@ -16,13 +16,20 @@
 
 namespace sift::workflows {
 
-/// Locks `run_file` for this process (held until it exits); `flag` names the option that gave the path.
-inline void lock_run_file(const std::string& run_file, const std::string& flag) {
+/// Locks `run_file` for this process (held until it exits, or until the returned descriptor is closed);
+/// `flag` names the option that gave the path. A command holds it for its whole life and ignores the
+/// descriptor; a caller that writes several run files in one long-lived process (the Python package's
+/// simulate) closes it when its run ends, since a second lock of the same file from the same process is
+/// refused like any other writer's.
+inline int lock_run_file(const std::string& run_file, const std::string& flag) {
   const std::string lock_path = run_file + ".lock";
   const int fd = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
   if (fd < 0) throw core::InputError(flag, run_file, "a path in a writable directory");
-  if (flock(fd, LOCK_EX | LOCK_NB) != 0)
+  if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    close(fd);
     throw core::InputError(flag, run_file, "a run file no other sift process is writing (it is locked)");
+  }
+  return fd;
 }
 
 /// Whether the run file `w` (read from `path`) was started with case `c`: the same case text.
