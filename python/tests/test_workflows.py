@@ -101,6 +101,7 @@ def test_optimize_is_the_commands(exe, tmp_path):
     for d in (py, cli):
         d.pop("total_wall_s", None)
         d.pop("design_file", None)
+        d.pop("wall_s", None)
     assert py == cli
     design = sift.load_case(tmp_path / "py.toml")
     assert design.deck.aperture_x_mm == 3.5  # the goal keeps a_x
