@@ -265,10 +265,11 @@ class Run:
                 "p_per_attempt_ci_high", "p_dispersion", "life_table_particles", "constant_hazard_p_value",
                 "mean_attempts_to_pass", "geometric_law_p_value", "attempts_per_m", "mean_residence_time_s"]
 
-    def __init__(self, path, document):
+    def __init__(self, path, document, summary=False):
         self.path = path
         self.json = document
         self._tables = {}
+        self._summary = summary
 
     def __getattr__(self, name):
         if name.startswith("_") or name not in self.json:
@@ -300,6 +301,9 @@ class Run:
 
     def events(self, table):
         """One event table ("attempts", "outflow" or "feed") as a numpy structured array."""
+        if self._summary:
+            raise InputError(f"{self.path} = a summary: allowed a run file (a summary keeps no event tables)",
+                             self.path, "a summary", "a run file (a summary keeps no event tables)")
         if table not in self._tables:
             cols = _sift.read_events(self.path, table)
             n = len(cols["time_s"])
@@ -345,8 +349,16 @@ def last_checkpoint_time(path):
 
 
 def read_run(path, steady_from=None):
-    """Reads a run file as `sift attempts RUN.h5 [--steady-from S]` does."""
-    return Run(str(path), json.loads(_sift.read_run_json(str(path), steady_from)))
+    """Reads a run file as `sift attempts RUN.h5 [--steady-from S]` does; a study's or an exploration's
+    summary (summaries/NAME.json, the same document) is read as it is, without event tables."""
+    path = str(path)
+    if path.endswith(".json"):
+        if steady_from is not None:
+            raise InputError("--steady-from = given: allowed only with a run file (a summary has no tables)",
+                             "--steady-from", str(steady_from), "only with a run file (a summary has no tables)")
+        with open(path, encoding="utf-8") as f:
+            return Run(path, json.load(f), summary=True)
+    return Run(path, json.loads(_sift.read_run_json(path, steady_from)))
 
 
 # ---- fits and predictions ------------------------------------------------------------------------------
