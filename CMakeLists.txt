@@ -19,7 +19,7 @@ set_property(CACHE SIFT_SANITIZE PROPERTY STRINGS "" "address,undefined" "thread
 # Debian's python3 first: it is the interpreter apt installs numpy, pandas and pytest for (a pyenv or
 # virtualenv python3 earlier on PATH would build an extension its own packages do not go with).
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python3_EXECUTABLE /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the package is built for (scripts/test.sh runs its tests)")
 endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
 find_package(pybind11 CONFIG QUIET)

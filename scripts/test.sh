@@ -5,8 +5,8 @@
 # short run of every fuzz harness (SIFT_WITH_FUZZ=0 leaves it out).
 # Exits non-zero on any failure.
 # Opt-in long physics tests: SIFT_TEST_LABELS=long scripts/test.sh
-# Checks can be turned off: SIFT_WITH_MPI_TESTS=0, SIFT_WITH_FORMAT_CHECK=0; SIFT_WITH_ASAN=0 or
-# SIFT_WITH_TSAN=0 leaves out one sanitizer build; SIFT_CI_FUZZ_SECONDS (default 20) is each fuzz harness's time.
+# Checks can be turned off: SIFT_WITH_PYTHON_TESTS=0, SIFT_WITH_MPI_TESTS=0, SIFT_WITH_FORMAT_CHECK=0;
+# SIFT_WITH_ASAN=0 or SIFT_WITH_TSAN=0 leaves out one sanitizer build; SIFT_CI_FUZZ_SECONDS (default 20) is each fuzz harness's time.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 cd "$here"
@@ -27,6 +27,22 @@ else
 fi
 cd "$here"
 stage_done "main build and tests"
+
+# The Python package (python/, docs/python.md): its pytest suite against the extension the main build made
+# (build/python), comparing with the `sift` of the same build. Skipped when the build has no Python
+# package (SIFT_PYTHON=OFF: no pybind11). SIFT_WITH_PYTHON_TESTS=0 skips it.
+if [[ "${SIFT_WITH_PYTHON_TESTS:-1}" == "1" ]]; then
+  build_abs=$(cd "$build" && pwd)
+  if grep -q '^SIFT_PYTHON:BOOL=ON' "$build_abs/CMakeCache.txt"; then
+    python=$(sed -n 's/^Python3_EXECUTABLE:[A-Z]*=//p' "$build_abs/CMakeCache.txt")
+    # No bytecode or pytest cache in the source tree.
+    PYTHONPATH="$build_abs/python" PYTHONDONTWRITEBYTECODE=1 MPLBACKEND=Agg \
+      "$python" -m pytest -q -p no:cacheprovider python/tests
+  else
+    echo "test.sh: the build has no Python package (SIFT_PYTHON=OFF): Python tests skipped"
+  fi
+  stage_done "Python package tests"
+fi
 
 # The MPI build (SIFT_MPI=ON) and its tests under mpirun: a second build folder, only what they need.
 # SIFT_WITH_MPI_TESTS=0 skips it.

@@ -7,6 +7,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -17,7 +18,6 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include "sift/calibration/bands.hpp"
@@ -108,7 +108,9 @@ py::dict check_case(const std::string& text, const std::string& origin) {
 }
 
 // A case file read as `sift simulate CASE` reads it (the same messages for a missing or bad file).
-py::dict load_case(const std::string& path) { return derived(core::load_case(path)); }
+py::dict load_case(const std::string& path) {
+  return derived(core::load_case(path));
+}
 
 // ---- run files: `sift attempts --json` and the raw event tables, one numpy array per column.
 std::string read_run_json(const std::string& path, std::optional<double> steady_from) {
@@ -252,7 +254,8 @@ Predictor predictor(const std::string& fit_text, const std::string& origin) {
       at[a] = p.model.parameter_index(fitted.covariance_names.at(a), origin + ": covariance.names");
     p.cov.working.assign(k * k, 0.0);
     for (std::size_t a = 0; a < k; ++a)
-      for (std::size_t b = 0; b < k; ++b) p.cov.working[at[a] * k + at[b]] = fitted.working_covariance[a * k + b];
+      for (std::size_t b = 0; b < k; ++b)
+        p.cov.working[at[a] * k + at[b]] = fitted.working_covariance[a * k + b];
     p.cov.t = calibration::t_multiplier(fitted.confidence, fitted.dof);
   }
   return p;
@@ -298,7 +301,8 @@ py::dict predict(const std::string& fit_text, const std::string& origin, const s
   };
   py::array_t<double> passing = make(classes), pass_lo = make(with_bands ? classes : 0),
                       pass_hi = make(with_bands ? classes : 0);
-  py::array_t<double> d50 = make(0), d25 = make(0), d75 = make(0), ep = make(0), imp = make(0), sharp = make(0);
+  py::array_t<double> d50 = make(0), d25 = make(0), d75 = make(0), ep = make(0), imp = make(0),
+                      sharp = make(0);
   py::array_t<double> d50_lo = make(0), d50_hi = make(0), ep_lo = make(0), ep_hi = make(0), imp_lo = make(0),
                       imp_hi = make(0);
   const std::vector<double> diameters = c.feed.diameters();
@@ -348,7 +352,8 @@ py::dict predict(const std::string& fit_text, const std::string& origin, const s
   py::dict out;
   out["model"] = pr.model.name;
   py::dict params;
-  for (std::size_t k = 0; k < pr.theta.size(); ++k) params[py::str(pr.model.parameters[k].name)] = pr.theta[k];
+  for (std::size_t k = 0; k < pr.theta.size(); ++k)
+    params[py::str(pr.model.parameters[k].name)] = pr.theta[k];
   out["parameters"] = params;
   py::list dmm;
   for (double x : diameters) dmm.append(core::units::to_mm(x));
@@ -385,8 +390,8 @@ py::dict predict(const std::string& fit_text, const std::string& origin, const s
 // publishes only whole checkpoints, so it is never half-written either way).
 struct StopNow {};
 
-py::dict simulate(const std::string& case_text, const std::string& case_path, const std::string& output, int threads,
-                  std::optional<double> end_time, std::optional<std::uint64_t> seed, bool resume,
+py::dict simulate(const std::string& case_text, const std::string& case_path, const std::string& output,
+                  int threads, std::optional<double> end_time, std::optional<std::uint64_t> seed, bool resume,
                   const py::object& progress) {
   if (threads < 0 || threads > 1024)
     throw core::InputError("--threads", std::to_string(threads), "[1, 1024], or 0 for one per idle core");
@@ -492,8 +497,8 @@ workflows::LogSink sink(const py::object& log) {
   };
 }
 
-py::dict study(const std::string& study_path, const std::string& dir, int concurrent, bool no_run, double poll_s,
-               const std::string& exe, const std::string& gnuplot, const py::object& log) {
+py::dict study(const std::string& study_path, const std::string& dir, int concurrent, bool no_run,
+               double poll_s, const std::string& exe, const std::string& gnuplot, const py::object& log) {
   workflows::StudyOptions o;
   o.study_path = study_path;
   o.dir = dir;
@@ -534,8 +539,8 @@ std::string explore(const std::string& space_path, const std::string& dir, int t
 }
 
 std::string optimize(const std::string& goal_path, const std::string& output, bool verify,
-                     std::optional<double> verify_end_time, std::optional<int> threads, const std::string& exe,
-                     const py::object& log) {
+                     std::optional<double> verify_end_time, std::optional<int> threads,
+                     const std::string& exe, const py::object& log) {
   workflows::OptimizeOptions o;
   o.goal_path = goal_path;
   o.output = output;
@@ -553,7 +558,8 @@ std::string optimize(const std::string& goal_path, const std::string& output, bo
 }
 
 py::dict write_report(const std::vector<std::string>& runs, const std::vector<std::string>& fits,
-                const std::string& output, bool pdf, const std::string& csv_dir, const std::string& gnuplot) {
+                      const std::string& output, bool pdf, const std::string& csv_dir,
+                      const std::string& gnuplot) {
   report::ReportOptions o;
   o.runs = runs;
   o.fits = fits;
@@ -588,16 +594,16 @@ PYBIND11_MODULE(_sift, m) {
   m.def("list_models", &list_models);
   m.def("fit", &fit, py::arg("inputs"), py::arg("model"), py::arg("overall"), py::arg("along_deck"),
         py::arg("p_attempt"), py::arg("leave_one_out"), py::arg("global_"), py::arg("fit_path"));
-  m.def("predict", &predict, py::arg("fit_text"), py::arg("origin"), py::arg("case_text"), py::arg("case_origin"),
-        py::arg("columns"), py::arg("bands"));
-  m.def("simulate", &simulate, py::arg("case_text"), py::arg("case_path"), py::arg("output"), py::arg("threads"), py::arg("end_time"),
-        py::arg("seed"), py::arg("resume"), py::arg("progress"));
+  m.def("predict", &predict, py::arg("fit_text"), py::arg("origin"), py::arg("case_text"),
+        py::arg("case_origin"), py::arg("columns"), py::arg("bands"));
+  m.def("simulate", &simulate, py::arg("case_text"), py::arg("case_path"), py::arg("output"),
+        py::arg("threads"), py::arg("end_time"), py::arg("seed"), py::arg("resume"), py::arg("progress"));
   m.def("study", &study, py::arg("study_path"), py::arg("dir"), py::arg("concurrent"), py::arg("no_run"),
         py::arg("poll_s"), py::arg("exe"), py::arg("gnuplot"), py::arg("log"));
   m.def("explore", &explore, py::arg("space_path"), py::arg("dir"), py::arg("threads"), py::arg("poll_s"),
         py::arg("exe"), py::arg("log"));
   m.def("optimize", &optimize, py::arg("goal_path"), py::arg("output"), py::arg("verify"),
         py::arg("verify_end_time"), py::arg("threads"), py::arg("exe"), py::arg("log"));
-  m.def("report", &write_report, py::arg("runs"), py::arg("fits"), py::arg("output"), py::arg("pdf"), py::arg("csv_dir"),
-        py::arg("gnuplot"));
+  m.def("report", &write_report, py::arg("runs"), py::arg("fits"), py::arg("output"), py::arg("pdf"),
+        py::arg("csv_dir"), py::arg("gnuplot"));
 }
