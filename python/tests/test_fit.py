@@ -120,3 +120,16 @@ def test_fit_errors(summaries, tmp_path):
         sift.fit([], model=MODEL)
     with pytest.raises(sift.InputError):
         sift.fit([tmp_path / "missing.csv"], model=MODEL)
+
+
+def test_fit_from_run_files_and_csv_is_the_commands(exe, tiny_run, tmp_path):
+    run_file, case = tiny_run
+    csv = tmp_path / "d.csv"
+    cli_json(exe, "predict", "--model", "shape-constant", "--param", "attempts_per_m=300", case, "--json",
+             "--vary", "aperture_y_mm=3.5:7:3", "--csv", csv, "--csv-fed", "3000")
+    inputs = [run_file, csv]
+    f = sift.fit(inputs, model="geometric-constant", leave_one_out=False)
+    cli = cli_json(exe, "fit", *inputs, "--model", "geometric-constant", "--no-leave-one-out", "-o",
+                   tmp_path / "cli.json", "--json")
+    assert f.json == cli
+    assert f.n_points == cli["n_points"] and not f.leave_one_out
