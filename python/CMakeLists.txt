@@ -21,15 +21,21 @@ add_custom_target(sift_python_files ALL
   COMMENT "Copying the sift Python package into the build tree")
 add_dependencies(sift_python sift_python_files sift)
 
-# Installation: Debian's python3 reads PREFIX/lib/python3.X/dist-packages (/usr/local by default), so the
-# package goes there unless SIFT_PYTHON_INSTALL_DIR says otherwise.
-set(SIFT_PYTHON_INSTALL_DIR
-    ${CMAKE_INSTALL_PREFIX}/lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages
-    CACHE PATH "Where `cmake --install BUILD --component python` puts the package")
+# Installation: Debian's python3 reads PREFIX/lib/python3.X/dist-packages (/usr/local by default). A
+# relative SIFT_PYTHON_INSTALL_DIR is under the prefix, so that `cmake --install BUILD --prefix P` moves it.
+set(SIFT_PYTHON_INSTALL_DIR lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages
+    CACHE PATH "Where `cmake --install BUILD --component python` puts the package (relative: under the prefix)")
 install(TARGETS sift_python LIBRARY DESTINATION ${SIFT_PYTHON_INSTALL_DIR}/sift COMPONENT python)
 install(FILES ${sift_python_sources} DESTINATION ${SIFT_PYTHON_INSTALL_DIR}/sift COMPONENT python)
+# The package's own sift binary goes with it (the workflows' runs are its children).
 install(TARGETS sift RUNTIME DESTINATION bin COMPONENT python)
-set(sift_install_paths ${CMAKE_CURRENT_BINARY_DIR}/install/_paths.py)
-file(GENERATE OUTPUT ${sift_install_paths}
-     CONTENT "# Written by CMake (python/CMakeLists.txt): the installed sift binary.\nSIFT_EXECUTABLE = \"${CMAKE_INSTALL_PREFIX}/bin/$<TARGET_FILE_NAME:sift>\"\n")
-install(FILES ${sift_install_paths} DESTINATION ${SIFT_PYTHON_INSTALL_DIR}/sift COMPONENT python)
+# The installed package names the installed binary: the prefix is known only at install time (--prefix).
+install(CODE "
+  set(dir \"${SIFT_PYTHON_INSTALL_DIR}\")
+  if(NOT IS_ABSOLUTE \"\${dir}\")
+    set(dir \"\${CMAKE_INSTALL_PREFIX}/\${dir}\")
+  endif()
+  file(WRITE \"\$ENV{DESTDIR}\${dir}/sift/_paths.py\"
+       \"# Written by cmake --install (python/CMakeLists.txt): the installed sift binary.\\nSIFT_EXECUTABLE = \\\"\${CMAKE_INSTALL_PREFIX}/bin/$<TARGET_FILE_NAME:sift>\\\"\\n\")
+  message(STATUS \"Installing: \${dir}/sift/_paths.py\")
+" COMPONENT python)

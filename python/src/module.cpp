@@ -261,9 +261,11 @@ Predictor predictor(const std::string& fit_text, const std::string& origin) {
   return p;
 }
 
-py::dict predict(const std::string& fit_text, const std::string& origin, const std::string& case_text,
-                 const std::string& case_origin, const std::map<std::string, py::array_t<double>>& columns,
-                 bool bands) {
+py::dict predict(
+    const std::string& fit_text, const std::string& origin, const std::string& case_text,
+    const std::string& case_origin,
+    const std::map<std::string, py::array_t<double, py::array::c_style | py::array::forcecast>>& columns,
+    bool bands) {
   const Predictor pr = predictor(fit_text, origin);
   const core::Case c = core::parse_case(case_text, case_origin);
   // Each column is a sweepable key (`sift predict --vary`'s), named "section.key" or "key", in the key's
