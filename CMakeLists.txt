@@ -23,7 +23,9 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
 find_package(pybind11 CONFIG QUIET)
-if(pybind11_FOUND AND Python3_FOUND)
+# Off in sanitizer builds: an instrumented extension loads only into a python started with the sanitizer's
+# run time preloaded, and those builds test the C++ (scripts/test.sh).
+if(pybind11_FOUND AND Python3_FOUND AND SIFT_SANITIZE STREQUAL "")
   set(sift_python_default ON)
 else()
   set(sift_python_default OFF)
