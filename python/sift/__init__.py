@@ -193,12 +193,15 @@ class Case:
             if isinstance(value, bool):
                 raise InputError(f"{field} = {value!r}: allowed a number", field, repr(value), "a number")
             value = float(value)
+        # A bound set by another key ("[0, deck.length_mm]") is that key's value in this case; where the
+        # case leaves that key to its default, the loader checks the bound on write.
         hi_value = None
         if k["hi_key"]:
             s, kk = k["hi_key"].split(".", 1)
             hi_value = self._data.get(s, {}).get(kk)
-        if not math.isfinite(value) or (hi_value is not None or not k["hi_key"]) and not _in_range(k, value, hi_value):
-            allowed = _range_text(k, hi_value) if hi_value is not None or not k["hi_key"] else k["range"]
+        checkable = hi_value is not None or not k["hi_key"]
+        if not math.isfinite(value) or (checkable and not _in_range(k, value, hi_value)):
+            allowed = _range_text(k, hi_value) if checkable else k["range"]
             raise InputError(f"{field} = {_num(value)}: allowed {allowed}", field, _num(value), allowed)
         return value
 

@@ -107,3 +107,15 @@ def test_load_errors(tmp_path):
         sift.load_case(bad)
     assert e.value.field == "deck.incline_deg"
     assert e.value.allowed == "[-45, 45]"
+
+
+def test_a_bound_set_by_another_key(exe, tiny, tmp_path):
+    case = sift.load_case(tiny)
+    with pytest.raises(sift.InputError) as e:
+        case.run.steady_from_s = 0.5  # the run ends at 0.4 s
+    assert e.value.allowed == "[0, 0.4)"
+    cli = _cli_message(exe, tmp_path, tiny_case_text().replace("steady_from_s = 0.1", "steady_from_s = 0.5"))
+    assert str(e.value) == cli
+    case.run.end_time_s = 1.0
+    case.run.steady_from_s = 0.5  # allowed once the run is longer
+    assert case.validate()["steady_from_s"] == 0.5
