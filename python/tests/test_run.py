@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 import sift
-from conftest import cli_json
+from conftest import cli_json, run_cli
 
 
 def test_summary_is_the_commands(exe, tiny_run):
@@ -58,3 +58,22 @@ def test_errors(tmp_path):
     assert str(not_a_run) in str(e.value)
     with pytest.raises(sift.InputError):
         sift.read_run(tmp_path / "missing.h5")
+
+
+def test_without_pandas(monkeypatch, tiny_run):
+    """numpy alone: the tables are structured arrays."""
+    monkeypatch.setattr(sift, "_pandas", lambda: None)
+    run = sift.read_run(tiny_run[0])
+    assert isinstance(run.classes, np.ndarray) and run.classes.dtype.names[0] == "diameter_mm"
+    assert isinstance(run.attempts, np.ndarray) and "outcome" in run.attempts.dtype.names
+    with pytest.raises(sift.RuntimeFailure):
+        run.frame("attempts")
+
+
+def test_a_study_summary_reads_as_its_run(exe, tiny_run, tmp_path):
+    summary = tmp_path / "tiny.json"
+    summary.write_text(run_cli(exe, "attempts", tiny_run[0], "--json")[1])
+    run = sift.read_run(summary)
+    assert run.json == sift.read_run(tiny_run[0]).json
+    with pytest.raises(sift.InputError):
+        run.events("attempts")
