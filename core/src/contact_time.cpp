@@ -46,7 +46,10 @@ TimeStepLimits time_step_limits(const Material& material, double smallest_diamet
   l.contact_time =
       hertz_contact_time(material.effective_modulus(), 0.5 * r, 0.5 * m, std::max(impact_speed, 1e-3));
   l.rayleigh = rayleigh_time(material, r);
-  l.recommended = std::min(l.contact_time / 50.0, 0.2 * l.rayleigh);
+  // docs/physics.md, "Time step": 12.5 steps per contact of the finest pair keep a bed's screening
+  // statistics within their run-to-run spread; 50 resolve one contact's restitution to 2 %.
+  l.recommended = std::min(l.contact_time / 12.5, 0.2 * l.rayleigh);
+  l.resolved = std::min(l.contact_time / 50.0, 0.2 * l.rayleigh);
   l.stability = std::min(l.contact_time / 10.0, 0.5 * l.rayleigh);
   return l;
 }

@@ -83,8 +83,15 @@ void release_rows(const PerforatedDeck& deck, double pitch_y, double& y_lo, doub
 double passage_time_step(const core::Case& c, double diameter, const PassageProbeOptions& o) {
   const double v = std::max(c.run.max_impact_speed_m_s, impact_speed(c, o));
   const core::TimeStepLimits limits = core::time_step_limits(c.material, diameter, v);
-  const double dt = c.run.time_step_s;
-  return (dt > 0.0 && dt <= limits.stability) ? dt : limits.recommended;
+  // A probe follows one sphere's bounces, where a contact's restitution error is not averaged over a
+  // bed: at most the step that resolves a contact of the case's finest sphere (core/contact_time.hpp),
+  // even where the case's bed default is coarser (docs/physics.md, "Time step").
+  const double resolved =
+      core::time_step_limits(c.material, core::smallest_diameter(c.feed), c.run.max_impact_speed_m_s)
+          .resolved;
+  const double dt =
+      std::isfinite(resolved) && resolved > 0 ? std::min(c.run.time_step_s, resolved) : c.run.time_step_s;
+  return (dt > 0.0 && dt <= limits.stability) ? dt : limits.resolved;
 }
 
 namespace {

@@ -47,9 +47,10 @@ ScreenDesign design(double ax, double ay, double thickness) {
   return d;
 }
 
-/// The recommended step for this sphere size (the case default), at a generous impact speed.
+/// The contact-resolving step for this sphere size (t_c/50), at a generous impact speed: the closed forms
+/// below are single contacts, whose tolerances assume a resolved contact.
 double time_step(const Material& m, double diameter) {
-  return sift::core::time_step_limits(m, diameter, 0.5).recommended;
+  return sift::core::time_step_limits(m, diameter, 0.5).resolved;
 }
 
 Engine make_engine(const Material& m, const ScreenDesign& d, double dt, Vec3 gravity) {

@@ -207,7 +207,9 @@ TEST_F(OptimizeCli, VerifyRunsTheDemOfTheDesign) {
   ASSERT_TRUE(j["verify"].is_object());
   const auto& v = j["verify"];
   EXPECT_TRUE(fs::exists(dir_ / "design.h5"));
-  EXPECT_NEAR(v["end_time_s"].get<double>(), 0.2, 1e-6);
+  // A run ends at the first whole step at or after its end time: within one automatic step of this case
+  // (t_c/12.5 of its finest sphere, under 1e-5 s).
+  EXPECT_NEAR(v["end_time_s"].get<double>(), 0.2, 1e-5);
   ASSERT_EQ(v["classes"].size(), 3u);
   for (const auto& c : v["classes"]) {
     for (const char* k :

@@ -167,7 +167,8 @@ TEST_F(Simulate, BlowUpStopsWithOneAndKeepsTheLastCheckpoint) {
   EXPECT_NE(err.find("Declare run.max_impact_speed_m_s of at least"), std::string::npos) << err;
   EXPECT_NE(err.find("keeps its last checkpoint"), std::string::npos) << err;
   const double t = sift::core::last_checkpoint_time(path("blow.h5"));
-  EXPECT_GE(t, 0.05 - 1e-9);
+  // Checkpoints fall on whole steps: within one automatic step (under 1e-5 s here) of their times.
+  EXPECT_GE(t, 0.05 - 1e-5);
   EXPECT_LT(t, 0.08);
   EXPECT_NO_THROW(sift::core::read_run(path("blow.h5")));
 }

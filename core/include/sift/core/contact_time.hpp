@@ -20,7 +20,14 @@ double hertz_impact_speed(double effective_modulus, double reduced_radius, doubl
 double rayleigh_time(const Material& material, double radius);
 
 struct TimeStepLimits {
-  double recommended;   // a safe default: min(t_c/50, 0.2 T_R)
+  /// The case default for a bed: min(t_c/12.5, 0.2 T_R), the largest step tried whose screening results
+  /// (% passing, p per attempt, attempts per metre, residence time, transport speed) stay within the
+  /// run-to-run spread of those at t_c/100, on the base case and a slot (docs/physics.md, "Time step").
+  double recommended;
+  /// A step that resolves one contact: min(t_c/50, 0.2 T_R). What a single sphere's trajectory needs (the
+  /// passage probe follows one sphere's bounces, where a restitution error is not averaged out by a bed),
+  /// and the step of the contact-law tests.
+  double resolved;
   double stability;     // above this the explicit integration is not trusted: min(t_c/10, 0.5 T_R)
   double contact_time;  // t_c of the smallest sphere on another at the impact speed
   double rayleigh;      // T_R of the smallest sphere

@@ -124,9 +124,10 @@ struct PassageResult {
   std::vector<PassageTrial> trials_detail;  // with keep_trials, in trial order
 };
 
-/// The time step for the probe of one diameter: the case's run.time_step_s, unless it exceeds the
-/// stability limit for this (possibly smaller than any fed) diameter at the probe's impact speed, in
-/// which case the recommended step for that diameter.
+/// The time step for the probe of one diameter: the case's run.time_step_s, at most the contact-resolving
+/// step (TimeStepLimits::resolved) of the case's finest sphere, unless it exceeds the stability limit for
+/// this (possibly smaller than any fed) diameter at the probe's impact speed, in which case the resolved
+/// step for that diameter.
 double passage_time_step(const core::Case& c, double diameter, const PassageProbeOptions& o);
 
 /// Runs the probe for one diameter (m). Options out of range are core::InputErrors.
