@@ -78,6 +78,7 @@ FitReport parse_fit(const std::string& text, const std::string& source) {
   f.model = fitted.model;
   f.entry = process_models::find_model(fitted.model);
   f.theta = calibration::parameter_vector(f.entry, fitted, source);
+  f.domain = fitted.domain;
   const json doc = json::parse(text);  // parse_fit_json has accepted it
 
   const json& params = doc["parameters"];

@@ -261,6 +261,35 @@ void figure_sections(std::ostringstream& o, const std::vector<Figure>& figures,
   }
 }
 
+// Where the fit answers for a design (docs/models.md, "Domain of a fit"): what its data spanned, what they
+// held fixed, and which variables the model has no term for, so that a reader knows which predictions
+// are interpolations and which repeat the calibration's number.
+void domain_note(std::ostringstream& o, const calibration::FitDomain& d) {
+  if (d.empty()) {
+    o << "<p class=\"note\">Domain: not recorded (a fit file written before domains were).</p>\n";
+    return;
+  }
+  std::string spanned, held, missing;
+  for (const auto& v : d.variables) {
+    const bool varied = v.max - v.min > 0.01 * std::max(std::abs(v.min), std::abs(v.max));
+    const std::string name = html_escape(v.name);
+    if (varied)
+      spanned +=
+          (spanned.empty() ? "" : ", ") + name + " " + num(v.min, "%.4g") + "&ndash;" + num(v.max, "%.4g");
+    else
+      held += (held.empty() ? "" : ", ") + name + " " + num(v.min, "%.4g");
+    if (!v.represented) missing += (missing.empty() ? "" : ", ") + name;
+  }
+  o << "<p class=\"note\">Domain of the calibration data (" << d.designs.size()
+    << " designs): " << (spanned.empty() ? std::string("no variable varied") : "spanned " + spanned)
+    << "; d/a " << num(d.d_over_a_min, "%.3g") << "&ndash;" << num(d.d_over_a_max, "%.3g") << "; held at "
+    << (held.empty() ? std::string("&ndash;") : held) << ".</p>\n";
+  if (!missing.empty())
+    o << "<p class=\"note warn\">No term in this model for " << missing
+      << ": a prediction at another value of these repeats the calibration's number (sift predict says "
+         "<i>not represented</i>).</p>\n";
+}
+
 void fit_sections(std::ostringstream& o, const ReportData& data, const std::vector<std::size_t>& ranked) {
   o << "<section id=\"fits\">\n<h2>Fitted models</h2>\n";
   if (data.fits.empty())
@@ -304,6 +333,7 @@ void fit_sections(std::ostringstream& o, const ReportData& data, const std::vect
         << " parameter(s) of this model are not determined by the data (struck through): an interval wider "
            "than the parameter's bounds, a value at a bound, or a standard error above the value. Their "
            "numbers are not results; the model's predictions stand on the others.</p>\n";
+    domain_note(o, f.domain);
   }
   o << "</section>\n";
 

@@ -145,6 +145,22 @@ TEST_F(ReportData, FitFileParsedAndEvaluatedOnEachDesign) {
   EXPECT_GT(r.models[0].percent_passing[0], r.models[0].percent_passing[2]);
 }
 
+TEST_F(ReportData, FitDomainReadForThePage) {
+  json f = geometric_fit();
+  EXPECT_TRUE(report::parse_fit(f.dump(), "fit-a.json").domain.empty());  // a fit from before domains
+  f["domain"] = {
+      {"designs", {"square"}},
+      {"variables",
+       {{"feed.rate_per_width_kg_s_m",
+         {{"unit", "kg/(s m)"}, {"min", 2.3}, {"max", 2.3}, {"values", {2.3}}, {"represented", false}}}}},
+      {"d_over_a_min", 0.29},
+      {"d_over_a_max", 0.93}};
+  const auto fit = report::parse_fit(f.dump(), "fit-a.json");
+  ASSERT_EQ(fit.domain.variables.size(), 1u);
+  EXPECT_FALSE(fit.domain.variables[0].represented);
+  EXPECT_DOUBLE_EQ(fit.domain.d_over_a_max, 0.93);
+}
+
 TEST_F(ReportData, UndeterminedParametersFlaggedFromTheNumbersOfOldFitFiles) {
   // A fit file written before the flags existed (no "flags" key), with the committed geometric-depth
   // fit's numbers: the report judges them itself (calibration::assess_parameter).

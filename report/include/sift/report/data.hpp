@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sift/calibration/domain.hpp"
 #include "sift/core/feed.hpp"
 #include "sift/core/screen_design.hpp"
 #include "sift/io/run_file.hpp"
@@ -103,6 +104,8 @@ struct FitReport {
   /// pooling as `sift study`'s fits/summary.json, so the report ranks models as the study does.
   double loo_rmse_percentage_points = 0, loo_max_error_percentage_points = 0;
   int loo_points = 0;
+  /// The calibration data's domain (calibration/domain.hpp); empty for fits written before domains.
+  calibration::FitDomain domain;
 };
 
 struct ReportData {
