@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "sift/calibration/determination.hpp"
+#include "sift/calibration/least_squares.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/paths.hpp"
 #include "sift/core/units.hpp"
@@ -245,6 +246,21 @@ FittedModel read_fit_file(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return parse_fit_json(ss.str(), path);
+}
+
+ParameterCovariance parameter_covariance(const process_models::ModelEntry& model, const FittedModel& fitted,
+                                         const std::string& origin) {
+  ParameterCovariance cov;
+  const std::size_t k = model.parameters.size();
+  if (fitted.working_covariance.size() != k * k || fitted.dof <= 0) return cov;  // fits without intervals
+  std::vector<std::size_t> at(k);
+  for (std::size_t a = 0; a < k; ++a)
+    at[a] = model.parameter_index(fitted.covariance_names.at(a), origin + ": covariance.names");
+  cov.working.assign(k * k, 0.0);
+  for (std::size_t a = 0; a < k; ++a)
+    for (std::size_t b = 0; b < k; ++b) cov.working[at[a] * k + at[b]] = fitted.working_covariance[a * k + b];
+  cov.t = t_multiplier(fitted.confidence, fitted.dof);
+  return cov;
 }
 
 std::vector<double> parameter_vector(const process_models::ModelEntry& model, const FittedModel& fitted,

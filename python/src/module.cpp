@@ -234,8 +234,7 @@ py::tuple fit(const std::vector<std::string>& inputs, const std::string& model_n
 // ---- predictions: many designs at once, vectorised over numpy columns of design keys.
 //
 // The model, its parameters and covariance come from a fit file's text read as `sift predict FIT.json`
-// reads it (calibration::parse_fit_json, parameter_vector, the covariance in the model's parameter
-// order: the lines below are those of apps/sift/cmd_predict.cpp's run_predict).
+// reads it (calibration::parse_fit_json, parameter_vector, parameter_covariance).
 struct Predictor {
   process_models::ModelEntry model;
   std::vector<double> theta;
@@ -247,17 +246,7 @@ Predictor predictor(const std::string& fit_text, const std::string& origin) {
   const auto fitted = calibration::parse_fit_json(fit_text, origin);
   p.model = process_models::find_model(fitted.model);
   p.theta = calibration::parameter_vector(p.model, fitted, origin);
-  const std::size_t k = p.model.parameters.size();
-  if (fitted.working_covariance.size() == k * k && fitted.dof > 0) {
-    std::vector<std::size_t> at(k);
-    for (std::size_t a = 0; a < k; ++a)
-      at[a] = p.model.parameter_index(fitted.covariance_names.at(a), origin + ": covariance.names");
-    p.cov.working.assign(k * k, 0.0);
-    for (std::size_t a = 0; a < k; ++a)
-      for (std::size_t b = 0; b < k; ++b)
-        p.cov.working[at[a] * k + at[b]] = fitted.working_covariance[a * k + b];
-    p.cov.t = calibration::t_multiplier(fitted.confidence, fitted.dof);
-  }
+  p.cov = calibration::parameter_covariance(p.model, fitted, origin);
   return p;
 }
 

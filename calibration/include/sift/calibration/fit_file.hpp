@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "sift/calibration/bands.hpp"
 #include "sift/calibration/data_set.hpp"
 #include "sift/calibration/fit.hpp"
 #include "sift/process_models/registry.hpp"
@@ -42,6 +43,12 @@ struct FittedModel {
 /// Reads the model and parameter values of a fit.json; core::InputError naming the file and key otherwise.
 FittedModel parse_fit_json(const std::string& text, const std::string& origin);
 FittedModel read_fit_file(const std::string& path);
+
+/// The fit's parameter covariance in `model`'s parameter order with its t multiplier, what prediction
+/// bands propagate (calibration/bands.hpp); empty (no bands) for a fit without one or without degrees of
+/// freedom. The one reading of it for `sift predict` and the Python package.
+ParameterCovariance parameter_covariance(const process_models::ModelEntry& model, const FittedModel& fitted,
+                                         const std::string& origin);
 
 /// The parameter vector of `model` in descriptor order from a fitted model (every parameter must be
 /// present and within bounds).
