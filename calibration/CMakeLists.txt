@@ -9,6 +9,7 @@ add_library(sift_calibration
   src/optimize.cpp
   src/determination.cpp
   src/domain.cpp
+  src/discrepancy.cpp
 )
 target_include_directories(sift_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sift_calibration

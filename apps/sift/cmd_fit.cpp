@@ -99,6 +99,16 @@ void print_table(const calibration::FitResult& f) {
     for (const auto& l : f.leave_one_out)
       std::printf("  %-24s %s %% points\n", l.design.c_str(), fmt(l.rmse_percentage_points, "%.3f").c_str());
   }
+  // The model discrepancy learned from those folds (docs/models.md, "Model discrepancy").
+  const auto& d = f.discrepancy.passing;
+  if (d.available)
+    std::printf(
+        "model discrepancy (cloglog ln(-ln(1 - P)) of the passing P, from %d held-out designs, %d class "
+        "points): sigma = "
+        "sqrt(%s^2 + (%s x distance in spans)^2), t %s; sift predict adds it to its total band\n",
+        d.designs, d.points, fmt(d.s0, "%.3g").c_str(), fmt(d.s1, "%.3g").c_str(), fmt(d.t, "%.3g").c_str());
+  else
+    std::printf("model discrepancy: none (needs the leave-one-design-out check of three or more designs)\n");
 }
 
 void run_fit(const FitOptions& o) {

@@ -16,6 +16,7 @@
 
 #include "commands.hpp"
 #include "sift/calibration/bands.hpp"
+#include "sift/calibration/discrepancy.hpp"
 #include "sift/calibration/domain.hpp"
 #include "sift/calibration/efficiency_curve.hpp"
 #include "sift/calibration/fit_file.hpp"
@@ -97,18 +98,33 @@ struct Prediction {
   /// Where the design lies against the fit's calibration data; empty for a --model prediction and for a
   /// fit file written before domains were recorded.
   std::optional<calibration::DomainCheck> domain;
+  /// The total band: parameter band plus the fit's model discrepancy at the design's distance from the
+  /// calibration designs; empty without a discrepancy in the fit file (or without a domain to measure
+  /// the distance in).
+  std::optional<calibration::PredictionBands> total;
+  const calibration::Discrepancy* discrepancy = nullptr;  // the fit's, with total
+};
+
+/// What a prediction needs of its fit beyond the parameters.
+struct FitContext {
+  calibration::ParameterCovariance cov;  // empty: no intervals
+  calibration::FitDomain domain;         // empty: none known
+  calibration::Discrepancy discrepancy;  // unavailable: no total band
 };
 
 Prediction predict(const process_models::ModelEntry& m, const std::vector<double>& theta,
-                   const calibration::ParameterCovariance& cov, const calibration::FitDomain& domain,
-                   const core::Case& c, const core::ScreenDesign& design) {
+                   const FitContext& fc, const core::Case& c, const core::ScreenDesign& design) {
+  const auto& domain = fc.domain;
   Prediction p;
-  p.bands = calibration::predict_with_bands(m, theta, cov, design, c.feed, c.run.segments);
+  p.bands = calibration::predict_with_bands(m, theta, fc.cov, design, c.feed, c.run.segments);
   p.passing = p.bands.prediction;
   const auto d = c.feed.diameters();
   const auto e = p.passing.partition_to_oversize();
   p.summary = process_models::summarize_partition(d, e);
   if (!domain.empty()) p.domain = calibration::check_domain(domain, m, theta, design, c.feed, c.run.segments);
+  if (p.domain && fc.discrepancy.available())
+    p.total = calibration::total_bands(p.bands, fc.discrepancy, p.domain->distance_spans);
+  if (p.total) p.discrepancy = &fc.discrepancy;
   return p;
 }
 
@@ -136,6 +152,10 @@ json result_json(const Prediction& p) {
       cj["along_deck_fraction_ci_low"] = lo;
       cj["along_deck_fraction_ci_high"] = hi;
     }
+    if (p.total) {
+      cj["percent_passing_total_low"] = number(100.0 * p.total->classes[k].passing.low);
+      cj["percent_passing_total_high"] = number(100.0 * p.total->classes[k].passing.high);
+    }
     if (p.domain && k < p.domain->classes.size()) {
       cj["d_over_a"] = p.domain->classes[k].d_over_a;
       cj["in_domain"] = p.domain->classes[k].inside;
@@ -152,6 +172,25 @@ json result_json(const Prediction& p) {
               {"sharpness", number(s.sharpness)}};
   out["intervals"] = bands;
   out["domain"] = p.domain ? calibration::domain_check_json(*p.domain) : json(nullptr);
+  // Keys added with the model discrepancy (docs/models.md, "Model discrepancy"): total_band says whether
+  // the *_total_* keys are there; discrepancy, the scale used (null: the fit file has none).
+  out["total_band"] = p.total.has_value();
+  if (p.total) {
+    out["d50_mm_total_low"] = number(to_mm(p.total->d50.low));
+    out["d50_mm_total_high"] = number(to_mm(p.total->d50.high));
+    out["ep_mm_total_low"] = number(to_mm(p.total->ep.low));
+    out["ep_mm_total_high"] = number(to_mm(p.total->ep.high));
+  }
+  out["discrepancy"] = nullptr;
+  if (p.total) {
+    const auto& d = *p.discrepancy;
+    const double dist = p.domain->distance_spans;
+    out["discrepancy"] = {{"distance_spans", number(dist)},
+                          {"passing_sigma_cloglog", number(d.passing.sigma(dist))},
+                          {"d50_sigma_ln", number(d.d50.sigma(dist))},
+                          {"ep_sigma_ln", number(d.ep.sigma(dist))},
+                          {"t", number(d.passing.t)}};
+  }
   if (bands) {
     const auto& b = p.bands;
     out["d50_mm_ci_low"] = number(to_mm(b.d50.low));
@@ -201,14 +240,15 @@ std::string domain_note(const std::string& design, const Prediction& p) {
 }
 
 void print_prediction(const Prediction& p) {
-  const bool bands = p.bands.has_bands;
+  const bool bands = p.bands.has_bands, total = p.total.has_value();
   if (p.domain)
     std::printf("%s%s\n", p.domain->status == "inside" ? "" : "WARNING: ",
                 calibration::describe_domain(*p.domain).c_str());
   else
     std::printf("domain: unknown (no fit, or a fit file written before domains were recorded: refit it)\n");
-  std::printf("%10s %10s %17s   along the deck (passed fraction of the class per segment, feed end first)\n",
-              "d_mm", "%passing", bands ? "95% interval" : "");
+  std::printf(
+      "%10s %10s %17s%s   along the deck (passed fraction of the class per segment, feed end first)\n",
+      "d_mm", "%passing", bands ? "95% interval" : "", total ? "   95% total band" : "");
   for (std::size_t k = 0; k < p.passing.classes.size(); ++k) {
     const auto& c = p.passing.classes[k];
     const std::string ci = bands ? "[" + fmt(100.0 * p.bands.classes[k].passing.low, "%.2f") + ", " +
@@ -216,8 +256,13 @@ void print_prediction(const Prediction& p) {
                                  : "";
     // A passable class beyond the calibrated d/a is marked where it is read.
     const bool out = p.domain && k < p.domain->classes.size() && !p.domain->classes[k].inside;
-    std::printf("%10s %10s %17s%s ", fmt(to_mm(c.diameter)).c_str(),
-                fmt(100.0 * c.fraction_passing, "%.2f").c_str(), ci.c_str(), out ? "*" : " ");
+    const std::string tb = total ? "[" + fmt(100.0 * p.total->classes[k].passing.low, "%.2f") + ", " +
+                                       fmt(100.0 * p.total->classes[k].passing.high, "%.2f") + "]"
+                                 : "";
+    std::printf("%10s %10s %17s", fmt(to_mm(c.diameter)).c_str(),
+                fmt(100.0 * c.fraction_passing, "%.2f").c_str(), ci.c_str());
+    if (total) std::printf(" %17s", tb.c_str());
+    std::printf("%s ", out ? "*" : " ");
     for (double f : c.along_deck_fraction) std::printf(" %.4f", f);
     std::printf("\n");
   }
@@ -233,14 +278,30 @@ void print_prediction(const Prediction& p) {
                 fmt(to_mm(p.bands.d50.low)).c_str(), fmt(to_mm(p.bands.d50.high)).c_str(),
                 fmt(to_mm(p.bands.ep.low)).c_str(), fmt(to_mm(p.bands.ep.high)).c_str(),
                 fmt(p.bands.imperfection.low).c_str(), fmt(p.bands.imperfection.high).c_str());
+  if (total) {
+    const double dist = p.domain->distance_spans;
+    std::printf(
+        "95%% total bands (parameter + model discrepancy, sigma %s on the cloglog scale at %s spans from the "
+        "nearest calibration design): d50 [%s, %s] mm, Ep [%s, %s] mm\n",
+        fmt(p.discrepancy->passing.sigma(dist), "%.3g").c_str(), fmt(dist, "%.3g").c_str(),
+        fmt(to_mm(p.total->d50.low)).c_str(), fmt(to_mm(p.total->d50.high)).c_str(),
+        fmt(to_mm(p.total->ep.low)).c_str(), fmt(to_mm(p.total->ep.high)).c_str());
+    if (p.domain->status == "not_represented")
+      std::printf("the total band does not answer for the variables the model has no term for\n");
+  } else if (bands) {
+    std::printf(
+        "no total band: the fit has no model discrepancy (written before it was learned, or fewer than "
+        "three designs left out in turn): the interval is the parameter uncertainty alone\n");
+  }
 }
 
 void run_predict(const PredictOptions& o) {
   std::string case_path;
   process_models::ModelEntry model;
   std::vector<double> theta;
-  calibration::ParameterCovariance cov;  // empty: no intervals
-  calibration::FitDomain domain;         // empty: none known
+  FitContext fc;
+  auto& cov = fc.cov;
+  auto& domain = fc.domain;
   if (!o.model.empty()) {
     if (o.files.size() != 1)
       throw core::InputError("DESIGN.toml", std::to_string(o.files.size()) + " files",
@@ -257,6 +318,7 @@ void run_predict(const PredictOptions& o) {
     theta = calibration::parameter_vector(model, fitted, o.files[0]);
     case_path = o.files[1];
     domain = fitted.domain;
+    fc.discrepancy = fitted.discrepancy;
     // The fit's covariance, in the model's parameter order (fits written before intervals have none).
     const std::size_t k = model.parameters.size();
     if (fitted.working_covariance.size() == k * k && fitted.dof > 0) {
@@ -277,7 +339,10 @@ void run_predict(const PredictOptions& o) {
     theta[k] = parse_number(p.substr(eq + 1), "--param " + p.substr(0, eq), "a number");
   }
   // A parameter set by hand is not the fitted one: the fit's covariance says nothing about it.
-  if (!o.params.empty()) cov.working.clear();
+  if (!o.params.empty()) {
+    cov.working.clear();
+    fc.discrepancy = {};
+  }
   process_models::check_parameters(model.parameters, theta);
   const core::Case c = core::load_case(case_path);
   json params = json::object();
@@ -299,7 +364,7 @@ void run_predict(const PredictOptions& o) {
   };
 
   if (o.vary.empty()) {
-    const auto p = predict(model, theta, cov, domain, c, named);
+    const auto p = predict(model, theta, fc, c, named);
     if (!o.csv.empty())
       write_csv({core::measured_from_prediction(p.passing, c.feed, o.csv_fed)}, {domain_note(named.name, p)});
     if (o.json) {
@@ -326,7 +391,7 @@ void run_predict(const PredictOptions& o) {
     for (double v : sweep.values) {
       sweep.key->set_design(d, v);
       d.name = named.name + "@" + std::string(sweep.key->key) + "=" + fmt(v, "%.10g");
-      const auto p = predict(model, theta, cov, domain, c, d);
+      const auto p = predict(model, theta, fc, c, d);
       rows.push_back(core::measured_from_prediction(p.passing, c.feed, o.csv_fed));
       notes.push_back(domain_note(d.name, p));
     }
@@ -337,7 +402,7 @@ void run_predict(const PredictOptions& o) {
     core::ScreenDesign d = c.design;
     for (double v : sweep.values) {
       sweep.key->set_design(d, v);
-      json r = result_json(predict(model, theta, cov, domain, c, d));
+      json r = result_json(predict(model, theta, fc, c, d));
       r["value"] = v;
       list.push_back(std::move(r));
     }
@@ -359,7 +424,7 @@ void run_predict(const PredictOptions& o) {
   core::ScreenDesign d = c.design;
   for (double v : sweep.values) {
     sweep.key->set_design(d, v);
-    const auto p = predict(model, theta, cov, domain, c, d);
+    const auto p = predict(model, theta, fc, c, d);
     std::printf("%14s %9s %9s %12s", fmt(v, "%.6g").c_str(), fmt(to_mm(p.summary.d50)).c_str(),
                 fmt(to_mm(p.summary.ep)).c_str(), fmt(p.summary.imperfection).c_str());
     for (const auto& cl : p.passing.classes)

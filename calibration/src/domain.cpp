@@ -175,6 +175,37 @@ FitDomain fit_domain(const process_models::ModelEntry& model, std::span<const do
   return dom;
 }
 
+double nearest_design_spans(const FitDomain& domain, const std::vector<std::pair<std::string, double>>& point,
+                            std::size_t skip) {
+  // Distance over the variables the data varied by more than 1 % of their size (a variable held at one
+  // value, or at values that differ only by the rounding of a periodic width to whole pitches, has no
+  // scale; where a prediction moves it, check_domain reports it instead).
+  double best = INFINITY;
+  bool any = false;
+  for (std::size_t j = 0; j < domain.designs.size(); ++j) {
+    if (j == skip) continue;
+    any = true;
+    double s = 0;
+    for (const auto& v : domain.variables) {
+      const double span = v.max - v.min;
+      if (!(span > 0.01 * std::max(std::abs(v.min), std::abs(v.max))) || j >= v.values.size()) continue;
+      const auto it =
+          std::find_if(point.begin(), point.end(), [&](const auto& p) { return p.first == v.name; });
+      if (it == point.end()) continue;
+      s += std::pow((it->second - v.values[j]) / span, 2);
+    }
+    best = std::min(best, std::sqrt(s));
+  }
+  return any ? best : NAN;
+}
+
+std::vector<std::pair<std::string, double>> design_point(const FitDomain& domain, std::size_t j) {
+  std::vector<std::pair<std::string, double>> p;
+  for (const auto& v : domain.variables)
+    if (j < v.values.size()) p.emplace_back(v.name, v.values[j]);
+  return p;
+}
+
 DomainCheck check_domain(const FitDomain& domain, const process_models::ModelEntry& model,
                          std::span<const double> theta, const core::ScreenDesign& design,
                          const core::Feed& feed, int segments) {
@@ -224,23 +255,7 @@ DomainCheck check_domain(const FitDomain& domain, const process_models::ModelEnt
     if (!c.inside) outside = true;
     out.classes.push_back(c);
   }
-  // Distance over the variables the data varied by more than 1 % of their size (a variable held at one
-  // value, or at values that differ only by the rounding of a periodic width to whole pitches, has no
-  // scale; where a prediction moves it, it is reported above instead).
-  double best = domain.empty() ? NAN : INFINITY;
-  for (std::size_t j = 0; j < domain.designs.size(); ++j) {
-    double s = 0;
-    for (const auto& v : domain.variables) {
-      const double span = v.max - v.min;
-      if (!(span > 0.01 * std::max(std::abs(v.min), std::abs(v.max))) || j >= v.values.size()) continue;
-      const auto it =
-          std::find_if(point.begin(), point.end(), [&](const auto& p) { return p.first == v.name; });
-      if (it == point.end()) continue;
-      s += std::pow((it->second - v.values[j]) / span, 2);
-    }
-    best = std::min(best, std::sqrt(s));
-  }
-  out.distance_spans = best;
+  out.distance_spans = nearest_design_spans(domain, point);
   out.status = unrepresented ? "not_represented" : outside ? "outside" : "inside";
   return out;
 }

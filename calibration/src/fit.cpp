@@ -297,6 +297,7 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
       loo.rmse_percentage_points = rmse_pp(loo.classes);
       res.leave_one_out.push_back(std::move(loo));
     }
+    if (options.discrepancy) res.discrepancy = fit_discrepancy(res, data);
   }
   return res;
 }

@@ -78,30 +78,33 @@ json fit_to_json(const FitResult& fit) {
                                                            : json(nullptr));
     cov_rows.push_back(row);
   }
-  return {{"model", fit.model},
-          {"parameters", params},
-          {"covariance", {{"names", cov_names}, {"log_scale", cov_log}, {"working", cov_rows}}},
-          {"parameter_order",
-           [&] {
-             json a = json::array();
-             for (const auto& p : fit.parameters) a.push_back(p.descriptor.name);
-             return a;
-           }()},
-          {"confidence", fit.confidence},
-          {"r2", number(fit.r2)},
-          {"rmse", number(fit.rmse)},
-          {"rmse_percentage_points", number(100.0 * fit.rmse)},
-          {"aic", number(fit.aic)},
-          {"chi2", number(fit.chi2)},
-          {"n_points", fit.n_points},
-          {"dof", fit.dof},
-          {"residual_variance", number(fit.residual_variance)},
-          {"identifiable", fit.identifiable},
-          {"terms", terms},
-          {"evaluations", fit.evaluations},
-          {"local_algorithm", fit.local_algorithm},
-          {"leave_one_out", loo},
-          {"domain", fit.domain.empty() ? json(nullptr) : domain_to_json(fit.domain)}};
+  json out = {{"model", fit.model},
+              {"parameters", params},
+              {"covariance", {{"names", cov_names}, {"log_scale", cov_log}, {"working", cov_rows}}},
+              {"parameter_order",
+               [&] {
+                 json a = json::array();
+                 for (const auto& p : fit.parameters) a.push_back(p.descriptor.name);
+                 return a;
+               }()},
+              {"confidence", fit.confidence},
+              {"r2", number(fit.r2)},
+              {"rmse", number(fit.rmse)},
+              {"rmse_percentage_points", number(100.0 * fit.rmse)},
+              {"aic", number(fit.aic)},
+              {"chi2", number(fit.chi2)},
+              {"n_points", fit.n_points},
+              {"dof", fit.dof},
+              {"residual_variance", number(fit.residual_variance)},
+              {"identifiable", fit.identifiable},
+              {"terms", terms},
+              {"evaluations", fit.evaluations},
+              {"local_algorithm", fit.local_algorithm},
+              {"leave_one_out", loo},
+              {"domain", fit.domain.empty() ? json(nullptr) : domain_to_json(fit.domain)}};
+  // Key added with the model discrepancy (calibration/discrepancy.hpp): null without one.
+  out["discrepancy"] = fit.discrepancy.available() ? discrepancy_to_json(fit.discrepancy) : json(nullptr);
+  return out;
 }
 
 json fit_file_json(const FitResult& fit, const std::vector<DesignData>& data, const std::string& fit_path) {
@@ -181,6 +184,9 @@ FittedModel parse_fit_json(const std::string& text, const std::string& origin) {
   }
   // Fits written before domains were recorded have none: their predictions say so.
   if (j.contains("domain") && !j["domain"].is_null()) f.domain = domain_from_json(j["domain"], origin);
+  // Nor a discrepancy before it was learned: their predictions have no total band, and say so.
+  if (j.contains("discrepancy") && !j["discrepancy"].is_null())
+    f.discrepancy = discrepancy_from_json(j["discrepancy"], origin);
   if (j.contains("covariance") && !j["covariance"].is_null()) {
     const json& c = j["covariance"];
     const std::string where = origin + ": covariance";

@@ -22,3 +22,5 @@ sift_add_test(test_fit_sources test_fit_sources.cpp LIBS sift_calibration LABELS
 target_compile_definitions(test_fit_sources PRIVATE SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The domain of a fit and where predictions lie against it (inside, outside, not represented).
 sift_add_test(test_domain test_domain.cpp LIBS sift_calibration LABELS unit)
+# Model discrepancy: total bands (parameter + discrepancy from leave-one-design-out) cover a wrong model.
+sift_add_test(test_discrepancy test_discrepancy.cpp LIBS sift_calibration LABELS unit)

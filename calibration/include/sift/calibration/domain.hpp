@@ -79,6 +79,16 @@ struct DomainCheck {
   double distance_spans = 0;
 };
 
+/// Distance of `point` (domain_point) from the nearest calibration design of `domain`, over the variables
+/// the data varied by more than 1 % of their size, each in units of its span (max - min); design `skip`
+/// (an index into domain.designs) left out, which gives a held-out design's distance from the others.
+/// NaN for an empty domain (or no design left), 0 when no variable was varied.
+double nearest_design_spans(const FitDomain& domain, const std::vector<std::pair<std::string, double>>& point,
+                            std::size_t skip = static_cast<std::size_t>(-1));
+
+/// The point of calibration design `j` of `domain` (its recorded values), as domain_point gives it.
+std::vector<std::pair<std::string, double>> design_point(const FitDomain& domain, std::size_t j);
+
 /// Where (design, feed) lies against `domain` for `model` at `theta` (represented is measured here,
 /// around this design).
 DomainCheck check_domain(const FitDomain& domain, const process_models::ModelEntry& model,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sift/calibration/data_set.hpp"
+#include "sift/calibration/discrepancy.hpp"
 #include "sift/calibration/domain.hpp"
 #include "sift/calibration/least_squares.hpp"
 #include "sift/process_models/registry.hpp"
@@ -24,6 +25,9 @@ struct FitOptions {
   SolverOptions solver;
   double confidence = 0.95;
   bool leave_one_out = true;
+  /// Learn the model discrepancy from the leave-one-design-out residuals (needs leave_one_out and at
+  /// least three designs; calibration/discrepancy.hpp).
+  bool discrepancy = true;
 };
 
 struct ParameterEstimate {
@@ -62,8 +66,10 @@ struct FitResult {
   /// Covariance of the parameters in the working coordinates (ln theta for log-scaled ones), row-major
   /// k x k, scaled by the residual variance; NaN when not identifiable. What prediction bands propagate.
   std::vector<double> working_covariance;
-  FitDomain domain;                                  // of the calibration data (calibration/domain.hpp)
-  std::vector<LeaveOneOut> leave_one_out;            // empty with a single design
+  FitDomain domain;                        // of the calibration data (calibration/domain.hpp)
+  std::vector<LeaveOneOut> leave_one_out;  // empty with a single design
+  /// The model's error at designs it was not fitted to, from leave_one_out (available() false without).
+  Discrepancy discrepancy;
   std::vector<std::vector<ClassComparison>> fitted;  // per design, the fit against its data
 };
 

@@ -16,7 +16,8 @@ namespace sift::calibration {
 /// flags (calibration/determination.hpp)}}, covariance {names,
 /// log_scale, working (k x k rows; ln theta for log-scaled parameters)}, r2, rmse (fraction),
 /// rmse_percentage_points, aic, n_points, dof, leave_one_out [{design, rmse_percentage_points, per_class}],
-/// domain (calibration/domain.hpp; null without designs),
+/// domain (calibration/domain.hpp; null without designs), discrepancy (calibration/discrepancy.hpp; null
+/// without a leave-one-design-out check of three or more designs),
 /// plus terms, confidence, chi2, evaluations. Non-finite numbers are written as null.
 nlohmann::json fit_to_json(const FitResult& fit);
 
@@ -37,6 +38,8 @@ struct FittedModel {
   double confidence = 0.95;
   /// From "domain" (empty for fits written before domains were recorded).
   FitDomain domain;
+  /// From "discrepancy" (unavailable for fits written before it was learned: no total band).
+  Discrepancy discrepancy;
 };
 
 /// Reads the model and parameter values of a fit.json; core::InputError naming the file and key otherwise.
