@@ -282,6 +282,8 @@ CalibratedModel load_calibrated_model(const std::string& fit_path) {
         c.cov.working[at[a] * k + at[b]] = fitted.working_covariance[a * k + b];
     c.cov.t = t_multiplier(fitted.confidence, fitted.dof);
   }
+  c.domain = fitted.domain;
+  c.discrepancy = fitted.discrepancy;
   process_models::check_parameters(c.model.parameters, c.theta);
   return c;
 }
@@ -426,6 +428,27 @@ OptimizeResult optimize_design(const core::Goal& goal, const CalibratedModel& mo
   } else {
     out.target = recovery_band(model, out.design, out.feed, segments, goal.undersize_classes);
     out.misplaced = out.bands.classes[goal.near_class].passing;
+  }
+  if (!model.domain.empty()) {
+    out.domain = check_domain(model.domain, model.model, model.theta, out.design, out.feed, segments);
+    if (model.discrepancy.available()) {
+      auto t = total_bands(out.bands, model.discrepancy, out.domain->distance_spans);
+      if (t.has_bands) out.total = std::move(t);
+    }
+  }
+  if (out.total) {
+    if (goal.target == core::GoalTarget::kD50) {
+      out.target_total = out.total->d50;
+    } else {
+      core::PassingResult lo = out.total->prediction, hi = lo;
+      for (std::size_t k = 0; k < lo.classes.size(); ++k) {
+        lo.classes[k].fraction_passing = out.total->classes[k].passing.low;
+        hi.classes[k].fraction_passing = out.total->classes[k].passing.high;
+      }
+      out.target_total = {out.target.value, undersize_recovery(lo, out.feed, goal.undersize_classes),
+                          undersize_recovery(hi, out.feed, goal.undersize_classes)};
+      out.misplaced_total = out.total->classes[goal.near_class].passing;
+    }
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -293,6 +293,54 @@ open_area = "case"
   EXPECT_NE(text("err.txt").find("-o"), std::string::npos) << text("err.txt");
 }
 
+// Issue 23: with three or more designs the fit learns a model discrepancy, and the exploration ranks and
+// stops on the total band (parameter + discrepancy): the round says so, every candidate's ranked width is
+// at least its parameter band's, and a target between the two widths is not met on the parameter band.
+TEST_F(Explore, RanksOnTheTotalBandWithThreeDesigns) {
+  ASSERT_EQ(
+      sift("predict --model shape-constant --param exponent=1.5 --param shape_sensitivity=0.8 "
+           "--param attempts_per_m=300 tiny.toml --vary aperture_y_mm=3.5:7:4 --csv d4.csv --csv-fed 3000"),
+      0)
+      << text("err.txt");
+  auto space = [](const std::string& data, const std::string& target) {
+    return R"([explore]
+model = "exponent-constant"
+case = "tiny.toml"
+data = [")" +
+           data + R"("]
+budget_runs = 0
+target_width_pp = )" +
+           target + R"(
+[candidates]
+designs = [{aperture_x_mm = 3.5, aperture_y_mm = 5.25},
+           {aperture_x_mm = 5.25, aperture_y_mm = 3.5},
+           {aperture_x_mm = 3.5, aperture_y_mm = 10.5, bar_x_mm = 3, bar_y_mm = 9}]
+)";
+  };
+  std::ofstream(dir_ / "two.toml") << space("d.csv", "0.01");
+  ASSERT_EQ(sift("explore two.toml -o e2 --json"), 0) << text("err.txt");
+  EXPECT_EQ(json("out.txt")["rounds"][0]["band"], "parameter");  // two designs: no discrepancy
+
+  std::ofstream(dir_ / "four.toml") << space("d4.csv", "0.01");
+  ASSERT_EQ(sift("explore four.toml -o e4 --json"), 0) << text("err.txt");
+  const auto round = json("out.txt")["rounds"][0];
+  EXPECT_EQ(round["band"], "total") << round.dump(1);
+  EXPECT_TRUE(round["fit"]["discrepancy"].is_object());
+  double widest_parameter = 0;
+  for (const auto& c : round["candidates"]) {
+    ASSERT_TRUE(c["parameter_interval_pp"].is_number()) << c.dump();
+    EXPECT_GE(width_of(c), c["parameter_interval_pp"].get<double>() - 1e-9) << c.dump();
+    if (!c["has_data"].get<bool>())
+      widest_parameter = std::max(widest_parameter, c["parameter_interval_pp"].get<double>());
+  }
+  const double open = round["widest_without_data_pp"].get<double>();
+  ASSERT_GT(open, widest_parameter * 1.01) << round.dump(1);
+  // A target above the parameter band's widest but below the total band's: not met.
+  std::ofstream(dir_ / "between.toml") << space("d4.csv", std::to_string(0.5 * (open + widest_parameter)));
+  ASSERT_EQ(sift("explore between.toml -o eb --json"), 0) << text("err.txt");
+  EXPECT_EQ(json("out.txt")["rounds"][0]["stop"], "budget");
+}
+
 TEST_F(Explore, BadSpaceFilesExitWithTwoNamingTheField) {
   const std::string head =
       "[explore]\nmodel = \"exponent-constant\"\ncase = \"tiny.toml\"\ndata = [\"d.csv\"]\n";

@@ -128,6 +128,50 @@ bar_rule = "kept-side"
   EXPECT_NO_THROW(sift::core::load_case((dir_ / "rec-design.toml").string()));
 }
 
+// Issue 23: the optimum says where it lies against the fit's domain, and gives the total band (parameter +
+// model discrepancy) where the fit has one. One design (the fixture's fit) has no discrepancy; four designs
+// of slots 3.5 to 7 mm along the flow, drawn from the shape law and fitted by the exponent law (which
+// cannot follow it), have one, and a square optimum at a_x = 5.7 mm lies outside their a_x = 3.5 mm.
+TEST_F(OptimizeCli, SaysWhereTheOptimumLiesAndGivesTheTotalBand) {
+  ASSERT_EQ(sift("optimize goal.toml -o design.toml --json"), 0) << text("err.txt");
+  auto j = json("out.txt");
+  ASSERT_TRUE(j.contains("domain"));
+  ASSERT_TRUE(j["domain"].is_object()) << j["domain"].dump();
+  EXPECT_EQ(j["outside_domain"].get<bool>(), j["domain"]["status"] != "inside");
+  EXPECT_FALSE(j["total_band"].get<bool>());  // one design: no leave-one-design-out, no discrepancy
+  EXPECT_FALSE(j["classes"][0].contains("percent_passing_total_low"));
+
+  ASSERT_EQ(sift("predict --model shape-constant --param exponent=1.5 --param shape_sensitivity=0.8 "
+                 "tiny.toml --vary aperture_y_mm=3.5:7:4 --csv d4.csv"),
+            0)
+      << text("err.txt");
+  ASSERT_EQ(sift("fit d4.csv --model exponent-constant -o fit4.json"), 0) << text("err.txt");
+  std::string goal = kGoal;
+  goal.replace(goal.find("fit.json"), 8, "fit4.json");
+  goal.replace(goal.find("d50_mm = 2.5"), 12, "d50_mm = 2.3");
+  std::ofstream(dir_ / "goal4.toml") << goal;
+  ASSERT_EQ(sift("optimize goal4.toml -o design4.toml --json"), 0) << text("err.txt");
+  j = json("out.txt");
+  EXPECT_TRUE(j["total_band"].get<bool>());
+  EXPECT_TRUE(j["outside_domain"].get<bool>()) << j["domain"].dump();
+  EXPECT_NE(j["domain"]["status"], "inside");
+  int banded = 0;
+  for (const auto& c : j["classes"]) {
+    ASSERT_TRUE(c.contains("percent_passing_total_low")) << c.dump();
+    if (!c["percent_passing_total_low"].is_number() || !c["percent_passing_ci_low"].is_number()) continue;
+    // The total band adds the discrepancy's variance to the parameter band's: it contains it.
+    EXPECT_LE(c["percent_passing_total_low"].get<double>(), c["percent_passing_ci_low"].get<double>() + 1e-9);
+    EXPECT_GE(c["percent_passing_total_high"].get<double>(),
+              c["percent_passing_ci_high"].get<double>() - 1e-9);
+    banded += c["percent_passing_total_high"].get<double>() > c["percent_passing_total_low"].get<double>();
+  }
+  EXPECT_GT(banded, 0);
+  ASSERT_EQ(sift("optimize goal4.toml -o design4.toml"), 0) << text("err.txt");
+  EXPECT_NE(text("out.txt").find("WARNING: the optimum lies outside the fit's domain"), std::string::npos)
+      << text("out.txt");
+  EXPECT_NE(text("out.txt").find("95 % total band"), std::string::npos) << text("out.txt");
+}
+
 TEST_F(OptimizeCli, BadGoalFilesExitWithStatus2NamingTheField) {
   const std::string head = "[goal]\nfit = \"fit.json\"\ncase = \"tiny.toml\"\n";
   const std::string box = "[constraints]\naperture_x_mm = [2.5, 6]\naperture_y_mm = [2.5, 6]\n";

@@ -23,6 +23,8 @@
 #include "log_line.hpp"
 #include "sift/calibration/bands.hpp"
 #include "sift/calibration/data_set.hpp"
+#include "sift/calibration/discrepancy.hpp"
+#include "sift/calibration/domain.hpp"
 #include "sift/calibration/fit.hpp"
 #include "sift/calibration/least_squares.hpp"
 #include "sift/core/cpu.hpp"
@@ -101,8 +103,12 @@ double distance_to_data(const core::ScreenDesign& c, const std::vector<calibrati
 // --- one round's fit and ranking ---
 
 struct CandidateRank {
-  double width_pp = kInf;  // widest 95 % interval of % passing over the classes; inf: no interval
-  double class_mm = NAN;   // the class it is at
+  /// Widest 95 % interval of % passing over the classes, of the band the exploration ranks on: the total
+  /// band (parameter + model discrepancy, calibration/discrepancy.hpp) where the fit has a discrepancy,
+  /// the parameter band otherwise; inf: no interval.
+  double width_pp = kInf;
+  double parameter_width_pp = kInf;  // the same of the parameter band alone
+  double class_mm = NAN;             // the class it is at
   double low_pct = NAN, high_pct = NAN, value_pct = NAN;
   bool simulated = false;
   double distance = kInf;
@@ -118,13 +124,33 @@ struct Evaluation {
   // answered is known from its run, and the same run is never repeated).
   double open_widest_pp = -1;
   std::optional<std::size_t> open_widest;
+  /// "total" where the fit has a model discrepancy (three or more designs left out in turn), else
+  /// "parameter": which band the widths rank and stop on.
+  std::string band = "parameter";
 };
+
+/// The widest class interval of a set of bands (width, class index); inf where an end is not finite.
+std::pair<double, std::size_t> widest_class(const calibration::PredictionBands& b) {
+  double width = kInf;
+  std::size_t at = 0;
+  for (std::size_t i = 0; i < b.classes.size(); ++i) {
+    const auto& p = b.classes[i].passing;
+    const double w = std::isfinite(p.low) && std::isfinite(p.high) ? 100.0 * (p.high - p.low) : kInf;
+    if (i == 0 || w > width) {
+      width = w;
+      at = i;
+    }
+  }
+  return {width, at};
+}
 
 Evaluation evaluate(const core::ExploreSpace& s, const process_models::ModelEntry& model,
                     const std::vector<calibration::DesignData>& data) {
   Evaluation ev;
   calibration::FitOptions fo;
-  fo.leave_one_out = false;  // not needed to rank; the final fit is refitted by `sift fit` if wanted
+  // The leave-one-design-out folds teach the fit its model discrepancy, which the total band ranks on
+  // (local polishes from the joint optimum: a fraction of the global fit's cost per design).
+  fo.leave_one_out = true;
   try {
     if (data.empty()) throw core::InputError("data", "(none)", "at least one data set to fit");
     ev.fit = calibration::fit_model(model, data, fo);
@@ -148,19 +174,26 @@ Evaluation evaluate(const core::ExploreSpace& s, const process_models::ModelEntr
     if (ev.fit) {
       const auto b =
           calibration::predict_with_bands(model, theta, cov, c.design, c.feed, s.base.run.segments);
-      if (b.has_bands) {
-        r.width_pp = 0;
-        for (std::size_t i = 0; i < b.classes.size(); ++i) {
-          const auto& p = b.classes[i].passing;
-          const double w = std::isfinite(p.low) && std::isfinite(p.high) ? 100.0 * (p.high - p.low) : kInf;
-          if (i == 0 || w > r.width_pp) {
-            r.width_pp = w;
-            r.class_mm = to_mm(b.prediction.classes[i].diameter);
-            r.low_pct = 100.0 * p.low;
-            r.high_pct = 100.0 * p.high;
-            r.value_pct = 100.0 * p.value;
-          }
-        }
+      if (b.has_bands) r.parameter_width_pp = widest_class(b).first;
+      // The total band where the fit has a discrepancy: a candidate far from the data then ranks wide
+      // however well the data pin the parameters.
+      std::optional<calibration::PredictionBands> total;
+      if (ev.fit->discrepancy.available() && !ev.fit->domain.empty()) {
+        const auto dom =
+            calibration::check_domain(ev.fit->domain, model, theta, c.design, c.feed, s.base.run.segments);
+        total = calibration::total_bands(b, ev.fit->discrepancy, dom.distance_spans);
+        if (!total->has_bands) total.reset();
+      }
+      if (total) ev.band = "total";
+      const auto& used = total ? *total : b;
+      if (used.has_bands) {
+        const auto [w, i] = widest_class(used);
+        const auto& p = used.classes[i].passing;
+        r.width_pp = w;
+        r.class_mm = to_mm(used.prediction.classes[i].diameter);
+        r.low_pct = 100.0 * p.low;
+        r.high_pct = 100.0 * p.high;
+        r.value_pct = 100.0 * p.value;
       }
     }
     if (r.width_pp > ev.widest_pp) {
@@ -208,10 +241,17 @@ json fit_json(const Evaluation& ev, std::size_t designs) {
                       {"ci_low", number(p.ci_low)},
                       {"ci_high", number(p.ci_high)},
                       {"unit", p.descriptor.unit}});
-  return {
-      {"model", f.model},           {"parameters", params}, {"identifiable", f.identifiable},
-      {"confidence", f.confidence}, {"dof", f.dof},         {"n_points", f.n_points},
-      {"designs", designs},         {"r2", number(f.r2)},   {"rmse_percentage_points", number(100 * f.rmse)}};
+  return {{"model", f.model},
+          {"parameters", params},
+          {"identifiable", f.identifiable},
+          {"confidence", f.confidence},
+          {"dof", f.dof},
+          {"n_points", f.n_points},
+          {"designs", designs},
+          {"r2", number(f.r2)},
+          {"rmse_percentage_points", number(100 * f.rmse)},
+          {"discrepancy",
+           f.discrepancy.available() ? calibration::discrepancy_to_json(f.discrepancy) : json(nullptr)}};
 }
 
 json design_json(const core::ExploreCandidate& c) {
@@ -234,6 +274,9 @@ json ranks_json(const core::ExploreSpace& s, const Evaluation& ev) {
     j["percent_passing"] = number(r.value_pct);
     j["percent_passing_ci_low"] = number(r.low_pct);
     j["percent_passing_ci_high"] = number(r.high_pct);
+    // Key added with the total band: the widest interval of the parameter band alone (the interval keys
+    // above are of the band the round ranks on, its "band").
+    j["parameter_interval_pp"] = number(r.parameter_width_pp);
     j["has_data"] = r.simulated;
     list.push_back(std::move(j));
   }
@@ -468,22 +511,25 @@ json run_explore(const ExploreOptions& o) {
                   {"widest_without_data_candidate",
                    ev.open_widest ? json(s.candidates[*ev.open_widest].name) : json(nullptr)}};
     if (!ev.fit) round["fit_error"] = ev.fit_error;
+    // Key added with the total band: which band the interval widths of this round are of.
+    round["band"] = ev.band;
+    const std::string interval = "95 % " + ev.band + "-band interval";
     std::string stop, reason;
     const auto pick = choose(ev);
     if (ev.open_widest && std::isfinite(ev.open_widest_pp) && ev.open_widest_pp < s.target_width_pp) {
       stop = "target";
-      reason = "target reached: the widest 95 % interval among the candidates without data is " +
+      reason = "target reached: the widest " + interval + " among the candidates without data is " +
                fmt(ev.open_widest_pp, "%.3g") + " pp (at " + s.candidates[*ev.open_widest].name +
                "), below " + fmt(s.target_width_pp) + " pp";
     } else if (runs_done >= s.budget_runs) {
       stop = "budget";
       reason = "budget spent: " + std::to_string(runs_done) + " of " + std::to_string(s.budget_runs) +
-               " runs done; the widest 95 % interval is " +
+               " runs done; the widest " + interval + " is " +
                (std::isfinite(ev.widest_pp) ? fmt(ev.widest_pp, "%.3g") + " pp" : std::string("unbounded")) +
                " (at " + s.candidates[ev.widest].name + "), target " + fmt(s.target_width_pp) + " pp";
     } else if (!pick) {
       stop = "exhausted";
-      reason = "every candidate has data; the widest 95 % interval is " +
+      reason = "every candidate has data; the widest " + interval + " is " +
                (std::isfinite(ev.widest_pp) ? fmt(ev.widest_pp, "%.3g") + " pp" : std::string("unbounded"));
     }
     if (!stop.empty()) {
@@ -503,17 +549,19 @@ json run_explore(const ExploreOptions& o) {
     const RunPaths p = run_paths(o.dir, n, cand.name);
     json chosen = design_json(cand);
     chosen["widest_interval_pp"] = number(rank.width_pp);
-    chosen["why"] = std::isfinite(rank.width_pp) ? "the widest interval among the candidates without data"
-                                                 : "no interval (no usable fit): the farthest from the data";
+    chosen["why"] = std::isfinite(rank.width_pp)
+                        ? "the widest " + ev.band + "-band interval among the candidates without data"
+                        : std::string("no interval (no usable fit): the farthest from the data");
     chosen["case"] = fs::relative(p.case_file, o.dir).string();
     chosen["run"] = fs::relative(p.h5, o.dir).string();
     chosen["log"] = fs::relative(p.log, o.dir).string();
     chosen["summary"] = fs::relative(p.summary, o.dir).string();
     round["chosen"] = chosen;
     round["run"] = {{"status", "running"}, {"threads", threads}, {"wall_s", 0.0}};
-    detail::log_line(sink, "sift explore: round %d: widest interval %s pp at %s; running %s (%s pp)", n,
-                     fmt(ev.widest_pp, "%.3g").c_str(), s.candidates[ev.widest].name.c_str(),
-                     cand.name.c_str(), fmt(rank.width_pp, "%.3g").c_str());
+    detail::log_line(sink, "sift explore: round %d: widest %s %s pp at %s; running %s (%s pp)", n,
+                     interval.c_str(), fmt(ev.widest_pp, "%.3g").c_str(),
+                     s.candidates[ev.widest].name.c_str(), cand.name.c_str(),
+                     fmt(rank.width_pp, "%.3g").c_str());
     write_atomic(p.case_file, cand.case_text);
     rounds.push_back(round);
     save();

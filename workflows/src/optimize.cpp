@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "log_line.hpp"
+#include "sift/calibration/domain.hpp"
 #include "sift/calibration/optimize.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
@@ -65,7 +66,44 @@ std::string target_text(const core::Goal& g) {
          " mm class misplaced to the undersize";
 }
 
+namespace {
+
+/// The total band of the target and the domain of the optimum, appended to the prediction's text: what
+/// the fit knows of its own form there (docs/models.md, "Model discrepancy", "Domain of a fit").
+std::string total_and_domain_text(const core::Goal& g, const calibration::OptimizeResult& r) {
+  std::string out;
+  if (r.total) {
+    out += g.target == core::GoalTarget::kD50
+               ? "; 95 % total band (parameter + model discrepancy) " +
+                     interval(to_mm(r.target_total.low), to_mm(r.target_total.high), "%.4f") + " mm"
+               : "; 95 % total band (parameter + model discrepancy): recovery " +
+                     interval(100 * r.target_total.low, 100 * r.target_total.high, "%.2f") +
+                     " %, misplaced " +
+                     interval(100 * r.misplaced_total.low, 100 * r.misplaced_total.high, "%.2f") + " %";
+  } else {
+    out += "; no total band (the fit has no model discrepancy: refit it)";
+  }
+  if (!r.domain)
+    out += "\ndomain: unknown (the fit file has none: refit it)";
+  else if (r.domain->status == "inside")
+    out += "\ndomain: the optimum is " + calibration::describe_domain(*r.domain);
+  else
+    out += "\nWARNING: the optimum lies outside the fit's domain, where the model extrapolates: " +
+           calibration::describe_domain(*r.domain);
+  return out;
+}
+
+std::string predicted_text_parameter(const core::Goal& g, const calibration::OptimizeResult& r);
+
+}  // namespace
+
 std::string predicted_text(const core::Goal& g, const calibration::OptimizeResult& r) {
+  return predicted_text_parameter(g, r) + total_and_domain_text(g, r);
+}
+
+namespace {
+
+std::string predicted_text_parameter(const core::Goal& g, const calibration::OptimizeResult& r) {
   if (!r.bands.has_bands) {
     const std::string none = " (no interval: the fit has no usable covariance)";
     if (g.target == core::GoalTarget::kD50) return "d50 " + fmt(to_mm(r.target.value), "%.4f") + " mm" + none;
@@ -82,6 +120,8 @@ std::string predicted_text(const core::Goal& g, const calibration::OptimizeResul
          interval(100 * r.misplaced.low, 100 * r.misplaced.high, "%.2f") + " (limit " +
          fmt(100 * g.max_misplaced, "%.4g") + " %)";
 }
+
+}  // namespace
 
 std::string design_text(const core::ScreenDesign& d) {
   return "a_x " + fmt(to_mm(d.aperture_x), "%.5g") + " mm, a_y " + fmt(to_mm(d.aperture_y), "%.5g") +
@@ -183,6 +223,10 @@ Verification verify(const core::Goal& g, const calibration::OptimizeResult& r, c
         core::dispersed_wilson_interval(c.fraction_passing, core::binomial_trials(c), c.dispersion);
     vc.inside = vc.predicted.low <= vc.simulated && vc.simulated <= vc.predicted.high;
     vc.overlap = vc.simulated_ci.low <= vc.predicted.high && vc.predicted.low <= vc.simulated_ci.high;
+    if (r.total) {
+      vc.predicted_total = r.total->classes.at(k).passing;
+      vc.inside_total = vc.predicted_total.low <= vc.simulated && vc.simulated <= vc.predicted_total.high;
+    }
     v.classes.push_back(vc);
   }
   if (g.target == core::GoalTarget::kD50) {
@@ -192,6 +236,19 @@ Verification verify(const core::Goal& g, const calibration::OptimizeResult& r, c
     v.simulated_target = calibration::undersize_recovery(run.passing, run.config.feed, g.undersize_classes);
   }
   v.target_inside = r.target.low <= v.simulated_target && v.simulated_target <= r.target.high;
+  v.total = r.total.has_value();
+  if (v.total) {
+    v.target_inside_total =
+        r.target_total.low <= v.simulated_target && v.simulated_target <= r.target_total.high;
+    int inside = 0;
+    for (const auto& c : v.classes) inside += c.inside_total;
+    detail::log_line(sink,
+                     "sift optimize --verify: against the 95 %% total band (parameter + model discrepancy): "
+                     "DEM target %s it, %d of %zu classes inside theirs",
+                     v.target_inside_total ? "inside" : "outside", inside, v.classes.size());
+  } else {
+    detail::log_line(sink, "sift optimize --verify: no total band (the fit has no model discrepancy)");
+  }
   return v;
 }
 
@@ -250,6 +307,10 @@ json optimize_json(const OptimizeOutcome& out) {
                {"percent_passing", 100 * c.fraction_passing},
                {"percent_passing_ci_low", ci(100 * b.classes[k].passing.low, b.has_bands)},
                {"percent_passing_ci_high", ci(100 * b.classes[k].passing.high, b.has_bands)}};
+    if (r.total) {
+      cj["percent_passing_total_low"] = number(100 * r.total->classes[k].passing.low);
+      cj["percent_passing_total_high"] = number(100 * r.total->classes[k].passing.high);
+    }
     if (g.target == core::GoalTarget::kRecovery) {
       cj["undersize"] = k < g.undersize_classes;
       cj["near_size"] = k == g.near_class;
@@ -277,14 +338,36 @@ json optimize_json(const OptimizeOutcome& out) {
             {"evaluations", r.evaluations},
             {"wall_s", r.wall_s},
             {"total_wall_s", total_wall_s}};
+  // Keys added with the domain and the model discrepancy: where the optimum lies against the fit's
+  // calibration data (null: the fit file has no domain), and the total band (total_band false: none).
+  j["domain"] = r.domain ? calibration::domain_check_json(*r.domain) : json(nullptr);
+  j["outside_domain"] = r.domain ? json(r.domain->status != "inside") : json(nullptr);
+  j["total_band"] = r.total.has_value();
+  if (r.total) {
+    j["d50_mm_total_low"] = number(to_mm(r.total->d50.low));
+    j["d50_mm_total_high"] = number(to_mm(r.total->d50.high));
+    j["ep_mm_total_low"] = number(to_mm(r.total->ep.low));
+    j["ep_mm_total_high"] = number(to_mm(r.total->ep.high));
+    auto& t = j["target"];
+    if (g.target == core::GoalTarget::kD50) {
+      t["total_low_mm"] = number(to_mm(r.target_total.low));
+      t["total_high_mm"] = number(to_mm(r.target_total.high));
+    } else {
+      t["total_low_percent"] = number(100 * r.target_total.low);
+      t["total_high_percent"] = number(100 * r.target_total.high);
+      t["misplaced_total_low_percent"] = number(100 * r.misplaced_total.low);
+      t["misplaced_total_high_percent"] = number(100 * r.misplaced_total.high);
+    }
+  }
   if (!v) {
     j["verify"] = nullptr;
     return j;
   }
   json vc = json::array();
-  int inside = 0;
+  int inside = 0, inside_total = 0;
   for (const auto& c : v->classes) {
     inside += c.inside;
+    inside_total += c.inside_total;
     vc.push_back({{"diameter_mm", to_mm(c.diameter)},
                   {"predicted_percent", 100 * c.predicted.value},
                   {"predicted_ci_low", ci(100 * c.predicted.low, b.has_bands)},
@@ -294,6 +377,11 @@ json optimize_json(const OptimizeOutcome& out) {
                   {"simulated_ci_high", number(100 * c.simulated_ci.high)},
                   {"inside", c.inside},
                   {"intervals_overlap", c.overlap}});
+    if (v->total) {
+      vc.back()["predicted_total_low"] = number(100 * c.predicted_total.low);
+      vc.back()["predicted_total_high"] = number(100 * c.predicted_total.high);
+      vc.back()["inside_total"] = c.inside_total;
+    }
   }
   json vj = {{"run_file", v->run_file},
              {"log", v->log},
@@ -303,6 +391,11 @@ json optimize_json(const OptimizeOutcome& out) {
              {"inside_count", inside},
              {"class_count", v->classes.size()},
              {"target_inside", v->target_inside}};
+  vj["total_band"] = v->total;
+  if (v->total) {
+    vj["inside_total_count"] = inside_total;
+    vj["target_inside_total"] = v->target_inside_total;
+  }
   if (g.target == core::GoalTarget::kD50)
     vj["simulated_d50_mm"] = number(to_mm(v->simulated_target));
   else

@@ -14,10 +14,13 @@
 // recovery; shapes at which the target cannot be met carry a penalty that grows with the shortfall. The
 // ends of the curve on which the target is met lie on the box's edges, which rays only approach, so the
 // four edges are searched too (one side free each), and the best of all is the optimum.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "sift/calibration/bands.hpp"
+#include "sift/calibration/discrepancy.hpp"
+#include "sift/calibration/domain.hpp"
 #include "sift/core/goal.hpp"
 #include "sift/process_models/registry.hpp"
 
@@ -29,6 +32,8 @@ struct CalibratedModel {
   std::vector<double> theta;
   ParameterCovariance cov;  // empty working: the fit file has none (no intervals)
   std::string fit_path;
+  FitDomain domain;         // empty: a fit file written before domains were recorded
+  Discrepancy discrepancy;  // unavailable: written before it was learned (no total band)
 };
 
 /// Reads a fit file (read_fit_file) with its covariance in the model's parameter order.
@@ -47,9 +52,18 @@ struct OptimizeResult {
   PredictionBands bands;      // the model's prediction at the optimum with 95 % (the fit's level) bands
   Band target;                // d50 (m) or recovery (fraction) at the optimum, with its band
   Band misplaced;             // recovery target: the near-size class's passing (fraction)
-  bool two_sides = false;     // both sides searched (the shape by NLopt)
-  std::string algorithm;      // what searched: NLopt algorithms and the inner root
-  int evaluations = 0;        // model predictions made by the search
+  /// Where the optimum lies against the fit's domain (check_domain); empty without a domain in the fit
+  /// file. An optimum outside it is an extrapolation of the model, and says so.
+  std::optional<DomainCheck> domain;
+  /// The total band at the optimum (parameter + model discrepancy, discrepancy.hpp), with the target's
+  /// and the misplaced share's; empty without a discrepancy in the fit file. The recovery's total band is
+  /// the recovery with every undersize class at its total band's low (high) end: the discrepancy of one
+  /// design moves its classes together (one shift on the cloglog scale), so the ends go together too.
+  std::optional<PredictionBands> total;
+  Band target_total, misplaced_total;
+  bool two_sides = false;  // both sides searched (the shape by NLopt)
+  std::string algorithm;   // what searched: NLopt algorithms and the inner root
+  int evaluations = 0;     // model predictions made by the search
   double wall_s = 0;
 };
 

@@ -38,6 +38,9 @@ struct VerifiedClass {
   core::Interval simulated_ci;
   bool inside = false;   // the DEM value inside the prediction's interval
   bool overlap = false;  // the DEM's own interval overlaps the prediction's
+  /// Against the total band (parameter + model discrepancy), where the fit has one (Verification::total).
+  calibration::Band predicted_total;
+  bool inside_total = false;
 };
 
 struct Verification {
@@ -46,6 +49,8 @@ struct Verification {
   std::vector<VerifiedClass> classes;
   double simulated_target = 0;  // d50 (m) or recovery (fraction) of the DEM run
   bool target_inside = false;
+  bool total = false;  // the fit has a model discrepancy: the *_total fields are set
+  bool target_inside_total = false;
 };
 
 /// Everything an optimisation found and wrote.
