@@ -138,6 +138,52 @@ TEST_F(FitCli, FitThenPredict) {
   EXPECT_EQ(pj["classes"][6]["percent_passing"].get<double>(), 0.0);
 }
 
+// Issue 23: a fit of seven designs carries a model discrepancy, and `sift predict` adds the total band
+// (new keys; the parameter band's keys unchanged) in JSON and text; the same fit without the key (as a
+// fit file written before it) has no total band and says so.
+TEST_F(FitCli, PredictTotalBandAndOldFitsWithout) {
+  ASSERT_EQ(run_sift("fit " + path("lab.csv") + " --model shape-constant -o " + path("fit_d.json")).status,
+            0);
+  json fit;
+  {
+    std::ifstream in(fs::path(dir_ / "fit_d.json"));
+    fit = json::parse(in);
+  }
+  ASSERT_TRUE(fit["discrepancy"].is_object()) << fit["discrepancy"].dump();
+  EXPECT_EQ(fit["discrepancy"]["passing"]["scale"], "cloglog");
+  const auto p = run_sift("predict " + path("fit_d.json") + " " + path("design.toml") + " --json");
+  ASSERT_EQ(p.status, 0) << p.err;
+  const auto pj = json::parse(p.out);
+  EXPECT_TRUE(pj["total_band"].get<bool>());
+  ASSERT_TRUE(pj["discrepancy"].is_object());
+  for (const char* k : {"distance_spans", "passing_sigma_cloglog", "d50_sigma_ln", "ep_sigma_ln", "t"})
+    EXPECT_TRUE(pj["discrepancy"].contains(k)) << k;
+  for (const char* k : {"d50_mm_ci_low", "d50_mm_total_low", "d50_mm_total_high", "ep_mm_total_low"})
+    EXPECT_TRUE(pj.contains(k)) << k;
+  for (const auto& c : pj["classes"]) {
+    ASSERT_TRUE(c.contains("percent_passing_ci_low") && c.contains("percent_passing_total_low")) << c.dump();
+    // The total band contains the parameter band (it adds a variance).
+    EXPECT_LE(c["percent_passing_total_low"].get<double>(), c["percent_passing_ci_low"].get<double>() + 1e-9);
+    EXPECT_GE(c["percent_passing_total_high"].get<double>(),
+              c["percent_passing_ci_high"].get<double>() - 1e-9);
+  }
+  const auto t = run_sift("predict " + path("fit_d.json") + " " + path("design.toml"));
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_NE(t.out.find("95% total band"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("95% total bands (parameter + model discrepancy"), std::string::npos) << t.out;
+
+  fit.erase("discrepancy");
+  std::ofstream(dir_ / "fit_old.json") << fit.dump();
+  const auto o = run_sift("predict " + path("fit_old.json") + " " + path("design.toml") + " --json");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto oj = json::parse(o.out);
+  EXPECT_FALSE(oj["total_band"].get<bool>());
+  EXPECT_TRUE(oj["discrepancy"].is_null());
+  EXPECT_FALSE(oj["classes"][0].contains("percent_passing_total_low"));
+  const auto ot = run_sift("predict " + path("fit_old.json") + " " + path("design.toml"));
+  EXPECT_NE(ot.out.find("no total band"), std::string::npos) << ot.out;
+}
+
 TEST_F(FitCli, PredictSweep) {
   const auto r = run_sift("predict --model exponent-constant --param exponent=1.5 " + path("design.toml") +
                           " --vary aperture_y_mm=3.5:10:5 --json");

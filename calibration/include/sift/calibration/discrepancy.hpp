@@ -58,7 +58,7 @@ struct Discrepancy {
   /// cll = ln(-ln(1 - P)) of a class's fraction passing P: for P = 1 - (1 - p)^n (and 1 - exp(-k t)) an
   /// error in the attempts (rate) by a factor is one shift on it whatever the class, and the study's
   /// leave-one-design-out residuals are about equal on it across classes (on the logit scale, a class at
-  /// 99.8 % predicted at 98.3 % is +2.2 against +-0.3 for the near-size classes: docs/models.md).
+  /// 99.8 % predicted at 98.3 % is +2.2 against +-0.35 for the near-size classes: docs/models.md).
   DiscrepancyScale passing;
   DiscrepancyScale d50;  // ln d50
   DiscrepancyScale ep;   // ln Ep
