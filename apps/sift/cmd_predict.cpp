@@ -320,17 +320,7 @@ void run_predict(const PredictOptions& o) {
     domain = fitted.domain;
     fc.discrepancy = fitted.discrepancy;
     // The fit's covariance, in the model's parameter order (fits written before intervals have none).
-    const std::size_t k = model.parameters.size();
-    if (fitted.working_covariance.size() == k * k && fitted.dof > 0) {
-      std::vector<std::size_t> at(k);
-      for (std::size_t a = 0; a < k; ++a)
-        at[a] = model.parameter_index(fitted.covariance_names.at(a), o.files[0] + ": covariance.names");
-      cov.working.assign(k * k, 0.0);
-      for (std::size_t a = 0; a < k; ++a)
-        for (std::size_t b = 0; b < k; ++b)
-          cov.working[at[a] * k + at[b]] = fitted.working_covariance[a * k + b];
-      cov.t = calibration::t_multiplier(fitted.confidence, fitted.dof);
-    }
+    cov = calibration::parameter_covariance(model, fitted, o.files[0]);
   }
   for (const auto& p : o.params) {
     const auto eq = p.find('=');

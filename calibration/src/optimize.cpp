@@ -271,17 +271,7 @@ CalibratedModel load_calibrated_model(const std::string& fit_path) {
   const auto fitted = read_fit_file(fit_path);
   c.model = process_models::find_model(fitted.model);
   c.theta = parameter_vector(c.model, fitted, fit_path);
-  const std::size_t k = c.model.parameters.size();
-  if (fitted.working_covariance.size() == k * k && fitted.dof > 0) {
-    std::vector<std::size_t> at(k);
-    for (std::size_t a = 0; a < k; ++a)
-      at[a] = c.model.parameter_index(fitted.covariance_names.at(a), fit_path + ": covariance.names");
-    c.cov.working.assign(k * k, 0.0);
-    for (std::size_t a = 0; a < k; ++a)
-      for (std::size_t b = 0; b < k; ++b)
-        c.cov.working[at[a] * k + at[b]] = fitted.working_covariance[a * k + b];
-    c.cov.t = t_multiplier(fitted.confidence, fitted.dof);
-  }
+  c.cov = parameter_covariance(c.model, fitted, fit_path);
   c.domain = fitted.domain;
   c.discrepancy = fitted.discrepancy;
   process_models::check_parameters(c.model.parameters, c.theta);
