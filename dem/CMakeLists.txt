@@ -10,6 +10,7 @@ add_library(sift_dem
   src/passage_probe.cpp
   src/perforated_deck.cpp
   src/screen_simulation.cpp
+  src/stop_rule.cpp
   src/slab_decomposition.cpp
   src/thread_pacer.cpp
 )

@@ -172,6 +172,16 @@ std::vector<CaseKey> make_schema() {
   CaseKey seed = optional_number("run", "seed", "—", make_range(0, kInf, false, true), 1, "random seed");
   seed.kind = KeyKind::kInteger;
   t.push_back(seed);
+  // No default: absent, the run goes to end_time_s. Above 50 pp the rule would hold for a class with no
+  // leaving particle at all (its interval is [0, 100] %).
+  CaseKey stop = make_key("run", "stop_when_ci_pp", "pp");
+  stop.range = open_closed(0, 50);
+  stop.default_note = "off";
+  stop.note = "checked at checkpoints in the steady window";
+  stop.meaning =
+      "end the run once every passable class's 95 % interval of % passing has a half-width below this and "
+      "the outflow is steady (docs/physics.md)";
+  t.push_back(stop);
   return t;
 }
 

@@ -120,6 +120,8 @@ ScreenSimulation::ScreenSimulation(const core::Case& c, int threads, std::uint64
   fed_.assign(n, 0);
   under_.assign(n, 0);
   over_.assign(n, 0);
+  // Part 0 gathers every event before writing it, so it alone keeps the stop rule's window.
+  if (c.run.stop.on() && root()) stop_window_ = std::make_unique<StopWindow>(c);
 }
 
 // Equal lengths of the deck, with the first edge past the feed zone and every slab between two edges at
@@ -468,6 +470,8 @@ void ScreenSimulation::flush_events(core::RunFileWriter* out) {
     std::stable_sort(attempts_buf_.begin(), attempts_buf_.end(), by_time);
     std::stable_sort(outflow_buf_.begin(), outflow_buf_.end(), by_time);
   }
+  // The rule sees what the file holds: the events as written (feed times filled in, in file order).
+  if (stop_window_) stop_window_->add(feed_buf_, outflow_buf_);
   out->append(std::span<const core::FeedEvent>(feed_buf_));
   out->append(std::span<const core::AttemptEvent>(attempts_buf_));
   out->append(std::span<const core::OutflowEvent>(outflow_buf_));
@@ -513,13 +517,30 @@ std::vector<core::ClassSummary> ScreenSimulation::summary() {
   return s;
 }
 
-void ScreenSimulation::checkpoint(core::RunFileWriter* out) {
+bool ScreenSimulation::checkpoint(core::RunFileWriter* out, bool may_stop) {
   flush_events(out);
   const auto s = summary();
   const auto blob = save();
-  if (!root()) return;
+  bool stop = false;
+  if (may_stop && case_.run.stop.on()) {
+    // Part 0 holds every event: its answer is every part's, so that all stop at the same step.
+    if (stop_window_) {
+      stop_verdict_ = stop_window_->check(engine_.time());
+      stop = stop_verdict_.stop;
+    }
+    if (slabs_) stop = slabs_->transport().any(stop);
+  }
+  if (!root()) return stop;
   out->write_summary(s);
+  // Marked before the publish, so that the published file has the mark exactly when it ends the run.
+  if (stop) out->mark_stopped(engine_.time());
   out->checkpoint(blob, engine_.step_count(), engine_.time());
+  return stop;
+}
+
+void ScreenSimulation::resume_stop_window(std::span<const core::FeedEvent> feed,
+                                          std::span<const core::OutflowEvent> outflow) {
+  if (stop_window_) stop_window_->add(feed, outflow);
 }
 
 void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
@@ -551,10 +572,15 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
   const RangeTask observe = [this](int range, std::size_t lo, std::size_t hi) {
     observe_range(range, lo, hi);
   };
+  stopped_by_rule_ = false;
   while (engine_.step_count() < end_step) {
     const std::int64_t s = engine_.step_count();
     // The checkpoint comes first in a step, so that a run resumed from it repeats the rest of the step.
-    if (s > 0 && s % ckpt_every == 0 && s != resumed_step_) checkpoint(out);
+    // A stop there ends the run as an end time at that step would: the closing writes below follow.
+    if (s > 0 && s % ckpt_every == 0 && s != resumed_step_ && checkpoint(out, true)) {
+      stopped_by_rule_ = true;
+      break;
+    }
     if (slabs_ && s % balance_every == 0) balance();
     if (s % feed_every == 0 && root()) feed_batch();
     if (s % snap_every == 0) write_snapshot(out);
@@ -584,7 +610,9 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
     take_outflow();
     if (engine_.step_count() % report_every == 0) report();
   }
-  if (engine_.step_count() != resumed_step_) checkpoint(out);  // extensible later with --resume --end-time
+  // Extensible later with --resume --end-time. At the end time the rule has nothing left to save: not
+  // checked, so a run that went the distance is never marked stopped.
+  if (!stopped_by_rule_ && engine_.step_count() != resumed_step_) checkpoint(out, false);
   write_snapshot(out);
   std::vector<core::AttemptEvent> open;
   tracker_.flush_open(open);

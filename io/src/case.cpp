@@ -204,6 +204,8 @@ void read_run(const toml::table& root, Case& c, ReadValues& seen) {
   run.skin = units::from_mm(r.value("skin_mm"));
   run.segments = static_cast<int>(r.integer("segments"));
   run.seed = static_cast<std::uint64_t>(r.integer("seed"));
+  // Absent: off (no default), the run goes to end_time_s as before the rule existed.
+  if (auto stop = r.number("stop_when_ci_pp")) run.stop.ci_half_width_pp = *stop;
   const auto limits = time_step_limits(c.material, smallest_diameter(c.feed), run.max_impact_speed_m_s);
   // Extreme but in-range inputs (a density of 1e-300 kg/m3, a diameter of 1e-300 mm) make the sphere's
   // mass, and so the contact time and every time step, 0 or NaN: no step could run the case.

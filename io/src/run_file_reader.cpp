@@ -109,7 +109,7 @@ void check_rows(const std::string& path, std::span<const AttemptEvent> attempts,
   }
 }
 
-// An attribute of /parameters or /checkpoint in [lo, hi]; `why` says where the range comes from.
+// An attribute of /parameters, /checkpoint or /summary in [lo, hi]; `why` says where the range comes from.
 double checked_attr(double v, double lo, double hi, const std::string& path, const char* object,
                     const char* name, const std::string& why = "") {
   if (!(v >= lo && v <= hi))
@@ -139,6 +139,22 @@ std::vector<FeedEvent> read_feed_events(const std::string& path) {
   Handle f = open_run_file(path, H5F_ACC_RDONLY);
   return read_table<FeedEvent>(f.get(), path, kFeed, feed_type());
 }
+
+namespace {
+// The stop rule's mark (RunFileWriter::mark_stopped): absent in a run that went to its end time, or that
+// is still going.
+void read_stop(hid_t fid, const std::string& path, bool& stopped, double& time_s) {
+  stopped = false;
+  time_s = std::numeric_limits<double>::quiet_NaN();
+  if (!h5::exists(fid, kSummary)) return;
+  Handle d = open_object(fid, path, kSummary);
+  if (!h5::has_attr(d.get(), "stopped_by_rule")) return;
+  stopped = h5::read_attr_i64(d.get(), "stopped_by_rule", path, kSummary) != 0;
+  if (stopped)
+    time_s = checked_attr(h5::read_attr_f64(d.get(), "stop_time_s", path, kSummary), 0, kMaxTimeS, path,
+                          kSummary, "stop_time_s");
+}
+}  // namespace
 
 RunData read_run(const std::string& path, std::optional<double> steady_from_s) {
   h5::QuietErrors quiet;
@@ -216,6 +232,7 @@ RunData read_run(const std::string& path, std::optional<double> steady_from_s) {
                                      path, kCheckpoint, "time_s"));
   }
   r.end_time_s = end;
+  read_stop(fid, path, r.stopped_by_rule, r.stop_time_s);
 
   const std::vector<double> diameters = r.config.feed.diameters();
   const double steady = r.config.run.steady_from_s;
@@ -230,6 +247,18 @@ double last_checkpoint_time(const std::string& path) {
   if (!h5::exists(f.get(), kCheckpoint)) return 0.0;
   Handle d = open_object(f.get(), path, kCheckpoint);
   return h5::read_attr_f64(d.get(), "time_s", path, kCheckpoint);
+}
+
+RunStop run_stop(const std::string& path) {
+  h5::QuietErrors quiet;
+  Handle f = open_run_file(path, H5F_ACC_RDONLY);
+  RunStop s;
+  read_stop(f.get(), path, s.stopped_by_rule, s.stop_time_s);
+  return s;
+}
+
+bool run_finished(const std::string& path, double end_time_s, double time_step_s) {
+  return run_stop(path).stopped_by_rule || last_checkpoint_time(path) >= end_time_s - 1.5 * time_step_s;
 }
 
 std::string design_label(const RunData& run, const std::string& source) {

@@ -520,6 +520,15 @@ std::vector<std::byte> RunFileWriter::last_checkpoint(std::int64_t* step, double
   return impl_->checkpoint_state;
 }
 
+void RunFileWriter::mark_stopped(double time_s) {
+  impl_->require_open();
+  h5::QuietErrors quiet;
+  Handle d(
+      h5::check(H5Dopen2(impl_->file.get(), kSummary, H5P_DEFAULT), impl_->partial, kSummary, "cannot open"));
+  h5::write_attr_i64(d.get(), "stopped_by_rule", 1);
+  h5::write_attr_f64(d.get(), "stop_time_s", time_s);
+}
+
 void RunFileWriter::finish() {
   impl_->require_open();
   h5::QuietErrors quiet;

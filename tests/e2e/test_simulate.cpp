@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -183,6 +184,135 @@ TEST_F(Simulate, BadInputExitsWithTwo) {
   EXPECT_NE(ss.str().find("deck.bar_x_mm"), std::string::npos) << ss.str();
   EXPECT_EQ(sift("simulate tiny.toml -o x.h5 --threads -1"), 2);  // 0 is the default: one per idle core
   EXPECT_EQ(sift("attempts missing.h5"), 2);
+}
+
+// The stop rule (run.stop_when_ci_pp; docs/physics.md, "Stopping when the answer is known"). The tiny case
+// run longer from a later window (its outflow is within 5 % of the feed from about 1 s), with a target its
+// two passable classes (2 and 3 mm, below the 3.5 mm apertures) reach well before the end time: at
+// 1.75 s of 3 s when written, the 3 mm class's interval the last to narrow.
+constexpr double kStopEnd = 3, kStopFrom = 0.5, kStopTarget = 15;
+std::string stop_case(const std::string& target) {
+  std::string text = kTinyCase;
+  text.replace(text.find("end_time_s = 0.4"), 16, "end_time_s = 3");
+  text.replace(text.find("steady_from_s = 0.1"), 19, "steady_from_s = 0.5");
+  return text + "stop_when_ci_pp = " + target + "\n";  // [run] is the last section
+}
+class StopRule : public Simulate {
+ protected:
+  nlohmann::json attempts_json(const std::string& run) {
+    std::string out;
+    EXPECT_EQ(sift("attempts " + run + " --json", &out), 0) << run;
+    return nlohmann::json::parse(out);
+  }
+  std::string err_text() const {
+    std::ifstream in(dir_ / "err.txt");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+};
+
+TEST_F(StopRule, EndsTheRunOnceEveryPassableIntervalIsNarrow) {
+  std::ofstream(dir_ / "stop.toml") << stop_case(std::to_string(kStopTarget));
+  ASSERT_EQ(sift("simulate stop.toml -o stop.h5 --threads 2"), 0);
+  EXPECT_NE(err_text().find("stopped by run.stop_when_ci_pp"), std::string::npos) << err_text();
+  const auto j = attempts_json("stop.h5");
+  ASSERT_TRUE(j.at("stopped_by_rule").get<bool>());
+  const double t = j.at("stop_time_s").get<double>();
+  EXPECT_EQ(j.at("stop_when_ci_pp").get<double>(), kStopTarget);
+  EXPECT_EQ(j.at("case_end_time_s").get<double>(), kStopEnd);
+  // Inside the steady window, before the end time, at a checkpoint (every 0.05 s).
+  EXPECT_GT(t, kStopFrom);
+  EXPECT_LT(t, kStopEnd - 0.05 + 1e-3);
+  EXPECT_EQ(sift::core::last_checkpoint_time(path("stop.h5")), t);
+  // Checkpoints come every whole number of steps nearest 0.05 s, not at exact multiples of it.
+  EXPECT_NEAR(t / 0.05, std::round(t / 0.05), 0.01) << t;
+  // The statistics are over the window actually simulated, and show what stopped it.
+  EXPECT_EQ(j.at("end_time_s").get<double>(), t);
+  EXPECT_NEAR(j.at("steady_window").at("window_s").get<double>(), t - kStopFrom, 1e-12);
+  EXPECT_TRUE(j.at("steady_window").at("steady_within_5_percent").get<bool>());
+  EXPECT_EQ(j.at("mass_balance_error_kg").get<double>(), 0.0);
+  int passable = 0;
+  for (const auto& c : j.at("classes")) {
+    if (!(c.at("diameter_mm").get<double>() < 3.5)) continue;
+    ++passable;
+    const double half =
+        (c.at("percent_passing_ci_high").get<double>() - c.at("percent_passing_ci_low").get<double>()) / 2;
+    EXPECT_LT(half, kStopTarget) << c.at("diameter_mm");
+    EXPECT_GT(c.at("leaving_count").get<double>(), 0) << c.at("diameter_mm");
+  }
+  EXPECT_EQ(passable, 2);
+  // The rule changes no event: the stopped run is the run without the rule ended at the stop time.
+  ASSERT_EQ(sift("simulate tiny.toml -o cut.h5 --threads 2 --end-time " + nlohmann::json(t).dump()), 0);
+  expect_same_run(path("stop.h5"), path("cut.h5"));
+  EXPECT_FALSE(attempts_json("cut.h5").at("stopped_by_rule").get<bool>());
+}
+
+// Without the key, the run goes to its end time as before; a target it never reaches changes nothing
+// either (same events, no mark): the rule only reads what the run writes.
+TEST_F(StopRule, AbsentOrNeverMetLeavesTheRunAsItWas) {
+  ASSERT_EQ(sift("simulate tiny.toml -o plain.h5 --threads 2"), 0);
+  std::string text = kTinyCase;
+  std::ofstream(dir_ / "never.toml") << text + "stop_when_ci_pp = 0.001\n";
+  ASSERT_EQ(sift("simulate never.toml -o never.h5 --threads 2"), 0);
+  expect_same_run(path("plain.h5"), path("never.h5"));
+  for (const char* run : {"plain.h5", "never.h5"}) {
+    const auto j = attempts_json(run);
+    EXPECT_FALSE(j.at("stopped_by_rule").get<bool>()) << run;
+    EXPECT_TRUE(j.at("stop_time_s").is_null()) << run;
+    EXPECT_NEAR(j.at("end_time_s").get<double>(), 0.4, 1e-4) << run;
+    EXPECT_FALSE(sift::core::run_stop(path(run)).stopped_by_rule) << run;
+    EXPECT_TRUE(sift::core::run_finished(path(run), 0.4, sift::core::read_run(path(run)).time_step_s)) << run;
+  }
+  EXPECT_TRUE(attempts_json("plain.h5").at("stop_when_ci_pp").is_null());
+  EXPECT_EQ(attempts_json("never.h5").at("stop_when_ci_pp").get<double>(), 0.001);
+}
+
+TEST_F(StopRule, OutOfRangeExitsWithTwoNamingTheKeyAndRange) {
+  for (const char* bad : {"0", "-1", "50.5", "\"two\""}) {
+    std::ofstream(dir_ / "bad.toml") << stop_case(bad);
+    EXPECT_EQ(sift("simulate bad.toml -o x.h5"), 2) << bad;
+    const std::string err = err_text();
+    EXPECT_NE(err.find("run.stop_when_ci_pp"), std::string::npos) << err;
+    if (std::string(bad) != "\"two\"") {
+      EXPECT_NE(err.find("(0, 50]"), std::string::npos) << err;
+    }
+    EXPECT_FALSE(fs::exists(dir_ / "x.h5"));
+  }
+  std::ofstream(dir_ / "edge.toml") << stop_case("50");  // the closed end is allowed
+  EXPECT_EQ(sift("simulate edge.toml -o x.h5 --end-time 0.05"), 0) << err_text();
+}
+
+// --resume of a stopped run does not continue it (with a later --end-time neither), and leaves the same
+// file; a run cut short before its stop and resumed stops where the uninterrupted one did, with the same
+// events (the rule's window is read back from the file at --resume).
+TEST_F(StopRule, ResumeOfAStoppedRunDoesNothingMoreAndACutRunStopsAsTheWholeOne) {
+  std::ofstream(dir_ / "stop.toml") << stop_case(std::to_string(kStopTarget));
+  ASSERT_EQ(sift("simulate stop.toml -o stop.h5 --threads 2"), 0);
+  const double t = sift::core::run_stop(path("stop.h5")).stop_time_s;
+  ASSERT_LT(t, kStopEnd);
+  fs::copy_file(dir_ / "stop.h5", dir_ / "before.h5");
+  ASSERT_EQ(sift("simulate stop.toml -o stop.h5 --threads 2 --resume"), 0);
+  EXPECT_NE(err_text().find("not continued"), std::string::npos) << err_text();
+  ASSERT_EQ(sift("simulate stop.toml -o stop.h5 --threads 2 --resume --end-time 3"), 0);
+  expect_same_run(path("before.h5"), path("stop.h5"));
+  EXPECT_EQ(sift::core::last_checkpoint_time(path("stop.h5")), t);
+  EXPECT_TRUE(sift::core::run_stop(path("stop.h5")).stopped_by_rule);
+  EXPECT_EQ(sift::core::run_stop(path("stop.h5")).stop_time_s, t);
+  EXPECT_EQ(sift::core::read_run(path("stop.h5")).end_time_s, t);
+  EXPECT_FALSE(fs::exists(dir_ / "stop.h5.partial"));
+
+  // Cut at a checkpoint inside the window before the stop, then resumed to the case's end time.
+  const double cut = std::round((t - 0.05) / 0.05) * 0.05;
+  ASSERT_GT(cut, 0.0);
+  ASSERT_EQ(sift("simulate stop.toml -o cut.h5 --threads 2 --end-time " + nlohmann::json(cut).dump()), 0);
+  EXPECT_FALSE(sift::core::run_stop(path("cut.h5")).stopped_by_rule);
+  ASSERT_EQ(
+      sift("simulate stop.toml -o cut.h5 --threads 2 --resume --end-time " + nlohmann::json(kStopEnd).dump()),
+      0);
+  EXPECT_TRUE(sift::core::run_stop(path("cut.h5")).stopped_by_rule);
+  EXPECT_EQ(sift::core::run_stop(path("cut.h5")).stop_time_s, t);
+  expect_same_run(path("before.h5"), path("cut.h5"));
 }
 
 }  // namespace

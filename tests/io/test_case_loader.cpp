@@ -83,6 +83,26 @@ TEST(CaseLoader, OutOfRangeValuesNameTheRange) {
   EXPECT_EQ(e.field(), "deck.bar_x_mm");
 }
 
+// run.stop_when_ci_pp has no default: absent, the rule is off (the run goes to its end time).
+TEST(CaseLoader, StopRuleIsOffUnlessGivenAndHeldToItsRange) {
+  EXPECT_FALSE(sift::core::parse_case(kValid).run.stop.on());
+  const auto c =
+      sift::core::parse_case(replace(kValid, "end_time_s = 1.0", "end_time_s = 1.0\nstop_when_ci_pp = 2"));
+  EXPECT_TRUE(c.run.stop.on());
+  EXPECT_EQ(c.run.stop.ci_half_width_pp, 2.0);
+  EXPECT_NE(c, sift::core::parse_case(kValid));
+  EXPECT_EQ(
+      sift::core::parse_case(replace(kValid, "end_time_s = 1.0", "end_time_s = 1.0\nstop_when_ci_pp = 50"))
+          .run.stop.ci_half_width_pp,
+      50.0);
+  for (const char* bad : {"0", "50.0001", "-2"}) {
+    const auto e = error_of(
+        replace(kValid, "end_time_s = 1.0", std::string("end_time_s = 1.0\nstop_when_ci_pp = ") + bad));
+    EXPECT_EQ(e.field(), "run.stop_when_ci_pp") << bad;
+    EXPECT_NE(e.allowed().find("(0, 50]"), std::string::npos) << e.allowed();
+  }
+}
+
 TEST(CaseLoader, WidthMustBeWholePitches) {
   const auto e = error_of(replace(kValid, "width_mm = 65", "width_mm = 66"));
   EXPECT_EQ(e.field(), "deck.width_mm");

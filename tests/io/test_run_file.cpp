@@ -405,6 +405,51 @@ TEST_F(RunFileTest, CheckpointPublishesWholeFileWhileThePartialGoesOn) {
   EXPECT_FALSE(fs::exists(path + ".partial"));
 }
 
+// The stop rule's mark (run.stop_when_ci_pp): absent until the checkpoint it is published with, then read
+// back by read_run, run_stop and run_finished (what sift study and sift explore ask), and kept by a resume.
+TEST_F(RunFileTest, StopMarkIsPublishedWithItsCheckpointAndMakesTheRunFinished) {
+  const std::string path = file("run.h5");
+  const double end = 2.0, dt = 1e-5;
+  {
+    RunFileWriter w(path, test_case(), 42, dt);
+    first_half(w);
+    w.checkpoint(state(1), 250, 2.5e-3);
+    EXPECT_FALSE(run_stop(path).stopped_by_rule);
+    EXPECT_FALSE(run_finished(path, end, dt)) << "2.5 ms of 2 s, not stopped";
+    const RunData before = read_run(path);
+    EXPECT_FALSE(before.stopped_by_rule);
+    EXPECT_TRUE(std::isnan(before.stop_time_s));
+    w.mark_stopped(5e-3);
+    EXPECT_FALSE(run_stop(path).stopped_by_rule) << "published only with the checkpoint";
+    w.checkpoint(state(2), 500, 5e-3);
+    const RunStop s = run_stop(path);
+    EXPECT_TRUE(s.stopped_by_rule);
+    EXPECT_EQ(s.stop_time_s, 5e-3);
+    EXPECT_TRUE(run_finished(path, end, dt));
+    w.finish();
+  }
+  const RunData r = read_run(path);
+  EXPECT_TRUE(r.stopped_by_rule);
+  EXPECT_EQ(r.stop_time_s, 5e-3);
+  // A resume copies the mark with the file, so that the finished file keeps it.
+  auto w = RunFileWriter::resume(path);
+  w->finish();
+  EXPECT_TRUE(run_stop(path).stopped_by_rule);
+  EXPECT_EQ(run_stop(path).stop_time_s, 5e-3);
+}
+
+TEST_F(RunFileTest, RunFinishedAtItsEndTimeWithoutAStopMark) {
+  const std::string path = file("run.h5");
+  RunFileWriter w(path, test_case(), 42, 1e-3);
+  first_half(w);
+  w.checkpoint(state(1), 250, 0.25);
+  EXPECT_FALSE(run_finished(path, 0.25 + 2e-3, 1e-3)) << "two steps short of the end";
+  EXPECT_TRUE(run_finished(path, 0.25 + 1e-3, 1e-3)) << "within 1.5 steps of the end";
+  w.finish();
+  EXPECT_FALSE(run_stop(path).stopped_by_rule);
+  EXPECT_TRUE(std::isnan(run_stop(path).stop_time_s));
+}
+
 // Output faults at a checkpoint (docs/run-file.md, "Never half-written"): the published file stays whole as
 // of the previous checkpoint and the error says what failed, with the system's reason. `fault` prepares
 // RUN.h5.tmp, the file every later checkpoint is copied into before the rename onto RUN.h5.

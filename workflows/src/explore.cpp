@@ -290,7 +290,8 @@ json write_summary(const RunPaths& p) {
 bool finished(const RunPaths& p, const core::Case& c) {
   if (!fs::exists(p.h5) || fs::exists(p.h5 + ".partial")) return false;
   try {
-    return core::last_checkpoint_time(p.h5) >= c.run.end_time_s - 1.5 * c.run.time_step_s;
+    // The last checkpoint at the end time, or the stop rule ended the run earlier (run.stop_when_ci_pp).
+    return core::run_finished(p.h5, c.run.end_time_s, c.run.time_step_s);
   } catch (const std::exception&) {
     return false;
   }

@@ -101,6 +101,13 @@ nlohmann::json run_json(const core::RunData& r) {
           {"segments", r.config.run.segments},
           {"mass_balance_error_kg", number(r.mass_balance_error_kg)},
           {"steady_window", window_json(core::check_window(r))},
+          // The stop rule (run.stop_when_ci_pp; null: off): whether it ended the run before the case's
+          // end time, and when; the statistics above are then over the window up to stop_time_s.
+          {"stop_when_ci_pp", r.config.run.stop.on() ? nlohmann::json(r.config.run.stop.ci_half_width_pp)
+                                                     : nlohmann::json(nullptr)},
+          {"stopped_by_rule", r.stopped_by_rule},
+          {"stop_time_s", number(r.stop_time_s)},
+          {"case_end_time_s", r.config.run.end_time_s},
           {"classes", classes}};
 }
 
@@ -129,6 +136,9 @@ core::RunData run_from_json(const nlohmann::json& j, const std::string& origin) 
     r.config.run.steady_from_s = j.at("steady_from_s").get<double>();
     r.config.run.segments = j.at("segments").get<int>();
     r.mass_balance_error_kg = real(j, "mass_balance_error_kg");
+    // Absent from summaries written before the stop rule: those runs went to their end time.
+    if (j.contains("stopped_by_rule")) r.stopped_by_rule = j.at("stopped_by_rule").get<bool>();
+    if (j.contains("stop_time_s")) r.stop_time_s = real(j, "stop_time_s");
     for (const auto& c : j.at("run_summary"))
       r.summary.push_back({core::units::from_mm(c.at("diameter_mm").get<double>()),
                            c.at("fed_count").get<std::int64_t>(), c.at("undersize_count").get<std::int64_t>(),

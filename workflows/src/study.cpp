@@ -93,11 +93,11 @@ void write_summary(const std::string& dir, const core::StudyRun& r) {
   fs::rename(tmp, path);
 }
 
-/// Finished: published (no .partial beside it) with its last checkpoint at the case's end time.
+/// Finished: published (no .partial beside it) with its last checkpoint at the case's end time, or ended
+/// there earlier by its stop rule (run.stop_when_ci_pp).
 bool finished(const std::string& h5, const core::StudyRun& r) {
   if (!fs::exists(h5) || fs::exists(h5 + ".partial")) return false;
-  const double dt = r.config.run.time_step_s;
-  return core::last_checkpoint_time(h5) >= r.config.run.end_time_s - 1.5 * dt;
+  return core::run_finished(h5, r.config.run.end_time_s, r.config.run.time_step_s);
 }
 
 double done_time(const std::string& h5) {

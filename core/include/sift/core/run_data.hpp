@@ -4,6 +4,7 @@
 // attempt statistics compute it and the run-file reader fills it without either library depending on the
 // other (docs/architecture.md).
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "sift/core/case.hpp"
@@ -47,6 +48,11 @@ struct RunData {
   std::uint64_t seed = 0;
   double time_step_s = 0;
   double end_time_s = 0;  // last time reached by the run
+  // Whether the case's stop rule (run.stop_when_ci_pp) ended the run before config.run.end_time_s, and
+  // when (s; NaN when it did not): the statistics are over the window up to end_time_s, which is then
+  // stop_time_s.
+  bool stopped_by_rule = false;
+  double stop_time_s = std::numeric_limits<double>::quiet_NaN();
   std::vector<ClassSummary> summary;
   PassingResult passing;  // over the steady window, along-deck per run.segments
   std::vector<AttemptClassStats> attempts;

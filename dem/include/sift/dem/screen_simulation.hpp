@@ -21,6 +21,7 @@
 #include "sift/dem/attempt_tracker.hpp"
 #include "sift/dem/engine.hpp"
 #include "sift/dem/slab_decomposition.hpp"
+#include "sift/dem/stop_rule.hpp"
 #include "sift/dem/transport.hpp"
 #include "sift/io/run_file.hpp"
 
@@ -40,9 +41,19 @@ class ScreenSimulation {
   ~ScreenSimulation();
 
   /// Advances to `end_time`, writing events, snapshots and checkpoints to `out` as the case asks.
-  /// Collective over the parts; `out` is part 0's (null on the others).
+  /// Collective over the parts; `out` is part 0's (null on the others). With the case's stop rule on
+  /// (run.stop_when_ci_pp), it may end earlier, at a checkpoint inside the steady window: that
+  /// checkpoint's file is marked stopped (RunFileWriter::mark_stopped) and stopped_by_rule() is true.
   void run_to(double end_time, core::RunFileWriter* out,
               const std::function<void(const Progress&)>& progress);
+
+  /// A resumed run's steady-window events before its checkpoint (the run file's tables, as published with
+  /// it), for the stop rule; call after load(), on part 0. Nothing to do while the rule is off.
+  void resume_stop_window(std::span<const core::FeedEvent> feed, std::span<const core::OutflowEvent> outflow);
+  /// Whether the last run_to() ended at a checkpoint by the stop rule, and what the rule found at the
+  /// last checkpoint it was checked at (part 0's; default on the others).
+  bool stopped_by_rule() const { return stopped_by_rule_; }
+  const StopVerdict& last_stop_verdict() const { return stop_verdict_; }
 
   /// Checkpoint state (engine + feed + tracker + counters) and its restore. Collective over the parts:
   /// save() gives the whole state on part 0 (its bytes on the others mean nothing) and load() takes the
@@ -74,7 +85,9 @@ class ScreenSimulation {
   std::vector<double> even_bounds(int parts) const;
   void write_snapshot(core::RunFileWriter* out);
   void flush_events(core::RunFileWriter* out);
-  void checkpoint(core::RunFileWriter* out);
+  /// Writes a checkpoint; with `may_stop`, first applies the stop rule and returns whether it ends the
+  /// run here (then the checkpoint is marked stopped). Collective.
+  bool checkpoint(core::RunFileWriter* out, bool may_stop);
 
   core::Case case_;
   std::unique_ptr<SlabDecomposition> slabs_;  // null: undivided
@@ -111,6 +124,10 @@ class ScreenSimulation {
   std::vector<ThreadBuffers> thread_buf_;
   std::int64_t resumed_step_ = -1;   // the step a resumed run restarted from (its checkpoint exists)
   std::int64_t particle_steps_ = 0;  // this part's live spheres summed over its steps
+  // The stop rule's window (part 0, which holds every event once flushed; null while the rule is off).
+  std::unique_ptr<StopWindow> stop_window_;
+  StopVerdict stop_verdict_;
+  bool stopped_by_rule_ = false;
 };
 
 /// Feed batches are released at this interval (s): frequent enough to look continuous to the bed,

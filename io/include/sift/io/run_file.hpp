@@ -15,6 +15,7 @@
 // checkpoint (and at the end) by copying the partial and renaming, so a killed run leaves the last
 // checkpointed file intact.
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -58,6 +59,10 @@ class RunFileWriter {
   void checkpoint(std::span<const std::byte> state, std::int64_t step, double time_s);
   /// The last stored checkpoint (empty when none), for resume.
   std::vector<std::byte> last_checkpoint(std::int64_t* step, double* time_s) const;
+  /// Records that the run's stop rule (run.stop_when_ci_pp) ended it at `time_s`, before end_time_s:
+  /// attributes stopped_by_rule and stop_time_s of /summary, published with the next checkpoint (call it
+  /// just before the checkpoint of that time, so that no published file has the one without the other).
+  void mark_stopped(double time_s);
   /// Flush and publish: the final file.
   void finish();
 
@@ -77,6 +82,19 @@ RunData read_run(const std::string& path, std::optional<double> steady_from_s = 
 /// The simulated time of a run file's last checkpoint (0 when it has none yet), without reading its
 /// tables: what a study polls to follow its runs. InputError when the file cannot be opened.
 double last_checkpoint_time(const std::string& path);
+
+/// Whether a run file's stop rule ended its run (and at what simulated time; NaN when it did not), without
+/// reading its tables: a stopped run is finished although its last checkpoint is before end_time_s.
+/// InputError when the file cannot be opened.
+struct RunStop {
+  bool stopped_by_rule = false;
+  double stop_time_s = std::numeric_limits<double>::quiet_NaN();
+};
+RunStop run_stop(const std::string& path);
+
+/// Whether a published run file holds a finished run of a case with end time `end_time_s` and time step
+/// `time_step_s`: its last checkpoint at the end time (within 1.5 steps), or its stop rule ended it.
+bool run_finished(const std::string& path, double end_time_s, double time_step_s);
 
 /// Removes a run file and what its writer keeps beside it (RUN.h5.partial, RUN.h5.tmp, RUN.xdmf and its
 /// .tmp): for run files a command made for itself. Missing files are no error.
