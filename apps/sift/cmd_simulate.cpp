@@ -39,7 +39,6 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
   std::unique_ptr<core::RunFileWriter> out;
   std::vector<std::byte> state;
   bool resuming = false;
-  bool stopped_before = false;  // the run file's stop rule ended the run already: nothing to continue
   if (root) {
     workflows::lock_run_file(o.output, "-o");
     if (o.resume && access(o.output.c_str(), F_OK) == 0) {
@@ -51,8 +50,8 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
       double t = 0;
       state = out->last_checkpoint(&step, &t);
       resuming = !state.empty();
-      stopped_before = resuming && core::run_stop(o.output).stopped_by_rule;
-      if (stopped_before)
+      // A run its stop rule ended is finished: run_to() makes only its closing writes again.
+      if (resuming && out->stopped_by_rule())
         std::fprintf(stderr,
                      "sift simulate: %s was ended by its stop rule (run.stop_when_ci_pp) at t = %.4f s; "
                      "not continued\n",
@@ -63,19 +62,9 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
       out = std::make_unique<core::RunFileWriter>(o.output, c, c.run.seed, c.run.time_step_s);
     }
   }
-  if (transport) {  // part 0's decisions, on every part
-    resuming = transport->any(resuming);
-    stopped_before = transport->any(stopped_before);
-  }
+  if (transport) resuming = transport->any(resuming);  // part 0's decision, on every part
   dem::ScreenSimulation sim(c, o.threads, c.run.seed, transport);
   if (resuming) sim.load(state);  // part 0's bytes reach the others inside
-  // The stop rule's window before the checkpoint: the published file's tables are as of it. Read once
-  // here, so that the check at each checkpoint reads no file (docs/physics.md).
-  if (resuming && root && c.run.stop.on() && !stopped_before)
-    sim.resume_stop_window(core::read_feed_events(o.output), core::read_outflow_events(o.output));
-  // A stopped run is finished: it is run to the time it stopped at, which rewrites its closing snapshot
-  // and open attempts as they were (a kill between its last checkpoint and its end leaves them out).
-  const double end_time = stopped_before ? sim.time() : c.run.end_time_s;
 
   const bool tty = root && isatty(2) && !o.quiet;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -94,7 +83,7 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
                  p.time_s, p.end_time_s, p.on_deck, static_cast<long long>(p.passed),
                  static_cast<long long>(p.oversize), static_cast<long long>(p.fed), eta);
   };
-  sim.run_to(end_time, out.get(), progress);
+  sim.run_to(c.run.end_time_s, out.get(), progress);
   if (out) out->finish();
   if (tty) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -538,15 +538,19 @@ bool ScreenSimulation::checkpoint(core::RunFileWriter* out, bool may_stop) {
   return stop;
 }
 
-void ScreenSimulation::resume_stop_window(std::span<const core::FeedEvent> feed,
-                                          std::span<const core::OutflowEvent> outflow) {
-  if (stop_window_) stop_window_->add(feed, outflow);
-}
-
 void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
                               const std::function<void(const Progress&)>& progress) {
   const double dt = case_.run.time_step_s;
-  const std::int64_t end_step = static_cast<std::int64_t>(std::llround(end_time / dt));
+  // A run its stop rule ended is finished: whatever end time it is resumed to, it ends where it stopped.
+  bool ended_by_rule = root() && out && out->stopped_by_rule();
+  if (slabs_) ended_by_rule = slabs_->transport().any(ended_by_rule);
+  const std::int64_t end_step =
+      ended_by_rule ? engine_.step_count() : static_cast<std::int64_t>(std::llround(end_time / dt));
+  // A resumed run's window before its checkpoint is in the file: read once, not kept in the checkpoint.
+  if (stop_window_ && out && resumed_step_ >= 0 && !stop_window_resumed_ && !ended_by_rule) {
+    stop_window_->add(out->feed_rows(), out->outflow_rows());
+    stop_window_resumed_ = true;
+  }
   const std::int64_t feed_every = steps_for(kFeedInterval, dt);
   const std::int64_t snap_every = steps_for(case_.run.snapshot_every_s, dt);
   const std::int64_t ckpt_every = steps_for(case_.run.checkpoint_every_s, dt);

@@ -181,6 +181,7 @@ struct RunFileWriter::Impl {
   std::vector<std::byte> checkpoint_state;
   std::int64_t checkpoint_step = 0;
   double checkpoint_time = 0;
+  bool stopped = false;  // the stop rule's mark is in the file (mark_stopped)
   bool finished = false;
 
   void require_open() const {
@@ -428,6 +429,11 @@ std::unique_ptr<RunFileWriter> RunFileWriter::resume(const std::string& path) {
     truncate_rows(f, path, element_path(e, "time"), static_cast<hsize_t>(frames));
   }
   m->frames = read_frame_index(f, path);
+  if (h5::exists(f, kSummary)) {
+    Handle d = open_object(f, path, kSummary);
+    m->stopped = h5::has_attr(d.get(), "stopped_by_rule") &&
+                 h5::read_attr_i64(d.get(), "stopped_by_rule", path, kSummary) != 0;
+  }
   return std::unique_ptr<RunFileWriter>(new RunFileWriter(std::move(m)));
 }
 
@@ -527,6 +533,25 @@ void RunFileWriter::mark_stopped(double time_s) {
       h5::check(H5Dopen2(impl_->file.get(), kSummary, H5P_DEFAULT), impl_->partial, kSummary, "cannot open"));
   h5::write_attr_i64(d.get(), "stopped_by_rule", 1);
   h5::write_attr_f64(d.get(), "stop_time_s", time_s);
+  impl_->stopped = true;
+}
+
+bool RunFileWriter::stopped_by_rule() const {
+  return impl_->stopped;
+}
+
+std::vector<FeedEvent> RunFileWriter::feed_rows() {
+  impl_->require_open();
+  h5::QuietErrors quiet;
+  impl_->flush();
+  return read_table<FeedEvent>(impl_->file.get(), impl_->partial, kFeed, impl_->feed_t);
+}
+
+std::vector<OutflowEvent> RunFileWriter::outflow_rows() {
+  impl_->require_open();
+  h5::QuietErrors quiet;
+  impl_->flush();
+  return read_table<OutflowEvent>(impl_->file.get(), impl_->partial, kOutflow, impl_->outflow_t);
 }
 
 void RunFileWriter::finish() {

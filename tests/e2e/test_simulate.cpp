@@ -191,11 +191,14 @@ TEST_F(Simulate, BadInputExitsWithTwo) {
 // two passable classes (2 and 3 mm, below the 3.5 mm apertures) reach well before the end time: at
 // 1.75 s of 3 s when written, the 3 mm class's interval the last to narrow.
 constexpr double kStopEnd = 3, kStopFrom = 0.5, kStopTarget = 15;
-std::string stop_case(const std::string& target) {
+std::string long_case() {
   std::string text = kTinyCase;
   text.replace(text.find("end_time_s = 0.4"), 16, "end_time_s = 3");
   text.replace(text.find("steady_from_s = 0.1"), 19, "steady_from_s = 0.5");
-  return text + "stop_when_ci_pp = " + target + "\n";  // [run] is the last section
+  return text;
+}
+std::string stop_case(const std::string& target) {
+  return long_case() + "stop_when_ci_pp = " + target + "\n";  // [run] is the last section
 }
 class StopRule : public Simulate {
  protected:
@@ -225,6 +228,10 @@ TEST_F(StopRule, EndsTheRunOnceEveryPassableIntervalIsNarrow) {
   EXPECT_GT(t, kStopFrom);
   EXPECT_LT(t, kStopEnd - 0.05 + 1e-3);
   EXPECT_EQ(sift::core::last_checkpoint_time(path("stop.h5")), t);
+  // Finished for sift study and sift explore, although its last checkpoint is before the end time.
+  const double dt = sift::core::read_run(path("stop.h5")).time_step_s;
+  EXPECT_TRUE(sift::core::run_finished(path("stop.h5"), kStopEnd, dt));
+  EXPECT_FALSE(fs::exists(dir_ / "stop.h5.partial"));
   // Checkpoints come every whole number of steps nearest 0.05 s, not at exact multiples of it.
   EXPECT_NEAR(t / 0.05, std::round(t / 0.05), 0.01) << t;
   // The statistics are over the window actually simulated, and show what stopped it.
@@ -243,7 +250,8 @@ TEST_F(StopRule, EndsTheRunOnceEveryPassableIntervalIsNarrow) {
   }
   EXPECT_EQ(passable, 2);
   // The rule changes no event: the stopped run is the run without the rule ended at the stop time.
-  ASSERT_EQ(sift("simulate tiny.toml -o cut.h5 --threads 2 --end-time " + nlohmann::json(t).dump()), 0);
+  std::ofstream(dir_ / "long.toml") << long_case();
+  ASSERT_EQ(sift("simulate long.toml -o cut.h5 --threads 2 --end-time " + nlohmann::json(t).dump()), 0);
   expect_same_run(path("stop.h5"), path("cut.h5"));
   EXPECT_FALSE(attempts_json("cut.h5").at("stopped_by_rule").get<bool>());
 }

@@ -44,12 +44,12 @@ class ScreenSimulation {
   /// Collective over the parts; `out` is part 0's (null on the others). With the case's stop rule on
   /// (run.stop_when_ci_pp), it may end earlier, at a checkpoint inside the steady window: that
   /// checkpoint's file is marked stopped (RunFileWriter::mark_stopped) and stopped_by_rule() is true.
+  /// A resumed run whose file is marked stopped is not continued: only its closing writes (last snapshot,
+  /// open attempts) are made again, as they were; a resumed run not stopped rebuilds the rule's window
+  /// from the file's rows once, here.
   void run_to(double end_time, core::RunFileWriter* out,
               const std::function<void(const Progress&)>& progress);
 
-  /// A resumed run's steady-window events before its checkpoint (the run file's tables, as published with
-  /// it), for the stop rule; call after load(), on part 0. Nothing to do while the rule is off.
-  void resume_stop_window(std::span<const core::FeedEvent> feed, std::span<const core::OutflowEvent> outflow);
   /// Whether the last run_to() ended at a checkpoint by the stop rule, and what the rule found at the
   /// last checkpoint it was checked at (part 0's; default on the others).
   bool stopped_by_rule() const { return stopped_by_rule_; }
@@ -128,6 +128,7 @@ class ScreenSimulation {
   std::unique_ptr<StopWindow> stop_window_;
   StopVerdict stop_verdict_;
   bool stopped_by_rule_ = false;
+  bool stop_window_resumed_ = false;  // a resumed run's window was read back from its file
 };
 
 /// Feed batches are released at this interval (s): frequent enough to look continuous to the bed,

@@ -63,6 +63,13 @@ class RunFileWriter {
   /// attributes stopped_by_rule and stop_time_s of /summary, published with the next checkpoint (call it
   /// just before the checkpoint of that time, so that no published file has the one without the other).
   void mark_stopped(double time_s);
+  /// Whether the run this writer continues was ended by its stop rule (the mark of mark_stopped(), in the
+  /// file it resumed or written since): a stopped run is finished, --resume does not continue it.
+  bool stopped_by_rule() const;
+  /// The feed and outflow rows written so far (a resumed file's up to its checkpoint, and any since): the
+  /// stop rule's window of a resumed run is rebuilt from them once, instead of being checkpointed.
+  std::vector<FeedEvent> feed_rows();
+  std::vector<OutflowEvent> outflow_rows();
   /// Flush and publish: the final file.
   void finish();
 
