@@ -32,6 +32,11 @@ void print_table(const std::string& path, const core::RunData& r) {
   std::printf("%s: steady window %s .. %s s, seed %llu\n", path.c_str(),
               fmt(r.config.run.steady_from_s).c_str(), fmt(r.end_time_s).c_str(),
               static_cast<unsigned long long>(r.seed));
+  // A run its stop rule ended: the window ends at the stop, not at the case's end time.
+  if (r.stopped_by_rule)
+    std::printf("stopped by run.stop_when_ci_pp = %s pp at t = %s s (case end time %s s)\n",
+                fmt(r.config.run.stop.ci_half_width_pp).c_str(), fmt(r.stop_time_s).c_str(),
+                fmt(r.config.run.end_time_s).c_str());
   std::printf("%8s %8s %8s %9s %9s %8s %19s %8s %9s %9s %9s\n", "d_mm", "fed", "passed", "%passing",
               "attempts", "p", "p 95% CI", "k_mean", "geom_pv", "att/m", "t_res_s");
   for (std::size_t k = 0; k < r.passing.classes.size(); ++k) {

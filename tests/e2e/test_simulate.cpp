@@ -249,6 +249,9 @@ TEST_F(StopRule, EndsTheRunOnceEveryPassableIntervalIsNarrow) {
     EXPECT_GT(c.at("leaving_count").get<double>(), 0) << c.at("diameter_mm");
   }
   EXPECT_EQ(passable, 2);
+  std::string table;
+  ASSERT_EQ(sift("attempts stop.h5", &table), 0);
+  EXPECT_NE(table.find("stopped by run.stop_when_ci_pp = 15 pp"), std::string::npos) << table;
   // The rule changes no event: the stopped run is the run without the rule ended at the stop time.
   std::ofstream(dir_ / "long.toml") << long_case();
   ASSERT_EQ(sift("simulate long.toml -o cut.h5 --threads 2 --end-time " + nlohmann::json(t).dump()), 0);
