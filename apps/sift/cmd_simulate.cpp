@@ -14,6 +14,7 @@
 #include "ranks.hpp"
 #include "sift/core/cpu.hpp"
 #include "sift/core/errors.hpp"
+#include "sift/core/units.hpp"
 #include "sift/dem/screen_simulation.hpp"
 #include "sift/io/case.hpp"
 #include "sift/io/run_file.hpp"
@@ -49,7 +50,14 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
       double t = 0;
       state = out->last_checkpoint(&step, &t);
       resuming = !state.empty();
-      std::fprintf(stderr, "sift simulate: resuming %s at t = %.4f s\n", o.output.c_str(), t);
+      // A run its stop rule ended is finished: run_to() makes only its closing writes again.
+      if (resuming && out->stopped_by_rule())
+        std::fprintf(stderr,
+                     "sift simulate: %s was ended by its stop rule (run.stop_when_ci_pp) at t = %.4f s; "
+                     "not continued\n",
+                     o.output.c_str(), t);
+      else
+        std::fprintf(stderr, "sift simulate: resuming %s at t = %.4f s\n", o.output.c_str(), t);
     } else {
       out = std::make_unique<core::RunFileWriter>(o.output, c, c.run.seed, c.run.time_step_s);
     }
@@ -86,6 +94,14 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
       stderr,
       "sift simulate: %s written (%.3f s simulated in %.1f s wall, %d threads, %.3g particle-steps/s)\n",
       o.output.c_str(), sim.time(), wall, o.threads * ranks, steps / wall);
+  if (sim.stopped_by_rule()) {
+    const dem::StopVerdict& v = sim.last_stop_verdict();
+    std::fprintf(stderr,
+                 "sift simulate: stopped by run.stop_when_ci_pp = %g at t = %.4f s of %.4f s: widest 95 %% "
+                 "half-width of %% passing %.3g pp (%.4g mm, of %d passable classes), outflow / feed %.3f\n",
+                 c.run.stop.ci_half_width_pp, sim.time(), c.run.end_time_s, v.widest_half_width_pp,
+                 core::units::to_mm(v.widest_diameter), v.passable_classes, v.outflow_to_feed);
+  }
   // The slot ranges ran on fewer OS threads when that measured faster (a busy machine): say how often.
   const dem::ThreadPacer& pacer = sim.engine().pacer();
   if (o.threads > 1 && pacer.steps_on_all() < pacer.steps())
