@@ -41,15 +41,12 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
   bool resuming = false;
   if (root) {
     workflows::lock_run_file(o.output, "-o");
-    if (o.resume && access(o.output.c_str(), F_OK) == 0) {
-      out = core::RunFileWriter::resume(o.output);
-      if (!workflows::started_with(*out, c, o.output))
-        throw core::InputError("--resume", o.case_path,
-                               "the case the run file was started with (it differs)");
-      std::int64_t step = 0;
-      double t = 0;
-      state = out->last_checkpoint(&step, &t);
-      resuming = !state.empty();
+    auto opened = workflows::open_run_file(c, o.output, o.resume, o.case_path);
+    out = std::move(opened.writer);
+    state = std::move(opened.state);
+    resuming = !state.empty();
+    const double t = opened.time_s;
+    if (opened.existing) {
       // A run its stop rule ended is finished: run_to() makes only its closing writes again.
       if (resuming && out->stopped_by_rule())
         std::fprintf(stderr,
@@ -58,8 +55,6 @@ void simulate(const SimulateOptions& o, core::Case c, dem::Transport* transport)
                      o.output.c_str(), t);
       else
         std::fprintf(stderr, "sift simulate: resuming %s at t = %.4f s\n", o.output.c_str(), t);
-    } else {
-      out = std::make_unique<core::RunFileWriter>(o.output, c, c.run.seed, c.run.time_step_s);
     }
   }
   if (transport) resuming = transport->any(resuming);  // part 0's decision, on every part
@@ -125,12 +120,7 @@ void run(SimulateOptions o) {
   if (o.threads < 0 || o.threads > 1024)
     throw core::InputError("--threads", std::to_string(o.threads), "[1, 1024], or 0 for one per idle core");
   core::Case c = core::load_case(o.case_path);
-  if (o.end_time) {
-    if (!(*o.end_time > 0 && *o.end_time <= 1e6))
-      throw core::InputError("--end-time", std::to_string(*o.end_time), "(0, 1e6] s");
-    c.run.end_time_s = *o.end_time;
-  }
-  if (o.seed) c.run.seed = *o.seed;
+  workflows::override_run(c, o.end_time, o.seed);
   if (!launched_by_mpi()) {
     if (o.threads == 0) o.threads = core::default_threads();
     simulate(o, c, nullptr);

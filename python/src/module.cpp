@@ -370,8 +370,8 @@ py::dict predict(
   return out;
 }
 
-// ---- simulate: `sift simulate` in this process (apps/sift/cmd_simulate.cpp's single-process path, with
-// the same lock, resume check and writer), the GIL released while the engine runs.
+// ---- simulate: `sift simulate` in this process (its single-process path: the same lock, overrides and
+// run file, workflows/run_files.hpp), the GIL released while the engine runs.
 //
 // Interruption. The progress callback runs on this thread every 0.01 s of simulated time; it takes the GIL,
 // lets Python run its signal handlers (PyErr_CheckSignals: Ctrl-C raises KeyboardInterrupt there) and
@@ -389,12 +389,7 @@ py::dict simulate(const std::string& case_text, const std::string& case_path, co
   // The case's text (a file's as read, or a sift.Case's as it writes itself) is what the run file echoes
   // and what a resume compares, as `sift simulate` does with its file's text.
   core::Case c = core::parse_case(case_text, case_path);
-  if (end_time) {
-    if (!(*end_time > 0 && *end_time <= 1e6))
-      throw core::InputError("--end-time", std::to_string(*end_time), "(0, 1e6] s");
-    c.run.end_time_s = *end_time;
-  }
-  if (seed) c.run.seed = *seed;
+  workflows::override_run(c, end_time, seed);
   if (threads == 0) threads = core::default_threads();
 
   // Released when this call ends (the lock is the process's otherwise, and a Python session may resume
@@ -403,20 +398,11 @@ py::dict simulate(const std::string& case_text, const std::string& case_path, co
     int fd;
     ~Lock() { close(fd); }
   } lock{workflows::lock_run_file(output, "-o")};
-  std::unique_ptr<core::RunFileWriter> out;
-  std::vector<std::byte> state;
-  bool resumed = false;
-  double resumed_at = 0;
-  if (resume && access(output.c_str(), F_OK) == 0) {
-    out = core::RunFileWriter::resume(output);
-    if (!workflows::started_with(*out, c, output))
-      throw core::InputError("--resume", case_path, "the case the run file was started with (it differs)");
-    std::int64_t step = 0;
-    state = out->last_checkpoint(&step, &resumed_at);
-    resumed = !state.empty();
-  } else {
-    out = std::make_unique<core::RunFileWriter>(output, c, c.run.seed, c.run.time_step_s);
-  }
+  auto opened = workflows::open_run_file(c, output, resume, case_path);
+  std::unique_ptr<core::RunFileWriter> out = std::move(opened.writer);
+  const std::vector<std::byte> state = std::move(opened.state);
+  const bool resumed = !state.empty();
+  const double resumed_at = opened.time_s;
 
   std::optional<py::error_already_set> raised;  // the first Python exception of a callback
   double stop_after_checkpoint = -1;            // >= 0: stop once a checkpoint later than this is out
