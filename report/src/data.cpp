@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "sift/calibration/determination.hpp"
+#include "sift/calibration/domain.hpp"
 #include "sift/calibration/fit_file.hpp"
 #include "sift/core/errors.hpp"
 #include "sift/core/units.hpp"
@@ -241,6 +242,8 @@ DesignReport gather_design(const core::RunData& run, const std::string& source,
       for (double x : c.along_deck_fraction) along.push_back(100.0 * x);
       m.along_deck_percent.push_back(std::move(along));
     }
+    if (!f.domain.empty())
+      m.domain = calibration::check_domain(f.domain, f.entry, f.theta, r.design, r.feed, r.segments);
     r.models.push_back(std::move(m));
   }
   return r;

@@ -334,6 +334,18 @@ void fit_sections(std::ostringstream& o, const ReportData& data, const std::vect
            "than the parameter's bounds, a value at a bound, or a standard error above the value. Their "
            "numbers are not results; the model's predictions stand on the others.</p>\n";
     domain_note(o, f.domain);
+    // The report's own designs against this fit's domain: a model drawn on a design it was not
+    // calibrated for extrapolates there, and the reader must see which (docs/models.md, "Domain of a fit").
+    std::string beyond;
+    for (const auto& d : data.designs)
+      for (const auto& m : d.models)
+        if (m.fit == k && m.domain && m.domain->status != "inside")
+          beyond += "<li>" + html_escape(d.name) + ": " +
+                    html_escape(calibration::describe_domain(*m.domain)) + "</li>";
+    if (!beyond.empty())
+      o << "<p class=\"note warn\">Designs of this report outside the fit's domain, where its curves "
+           "extrapolate:</p>\n<ul class=\"note warn\">"
+        << beyond << "</ul>\n";
   }
   o << "</section>\n";
 

@@ -161,6 +161,29 @@ TEST_F(ReportData, FitDomainReadForThePage) {
   EXPECT_DOUBLE_EQ(fit.domain.d_over_a_max, 0.93);
 }
 
+TEST_F(ReportData, EachDesignCheckedAgainstTheFitsDomain) {
+  // A fit calibrated on the square deck alone (a_x = 3.5 mm): the slot across the flow (a_x = 7 mm) lies
+  // outside it by 3.5 mm, the square itself inside.
+  json f = geometric_fit();
+  f["domain"] = {{"designs", {"square"}},
+                 {"variables",
+                  {{"deck.aperture_x_mm",
+                    {{"unit", "mm"}, {"min", 3.5}, {"max", 3.5}, {"values", {3.5}}, {"represented", true}}}}},
+                 {"d_over_a_min", 0.0},
+                 {"d_over_a_max", 1.0}};
+  const auto fit = report::parse_fit(f.dump(), "fit-a.json");
+  const auto across = report::gather_design(core::read_run(run("slot-across")), run("slot-across"), {fit});
+  ASSERT_TRUE(across.models[0].domain.has_value());
+  EXPECT_EQ(across.models[0].domain->status, "outside");
+  ASSERT_EQ(across.models[0].domain->variables.size(), 1u);
+  EXPECT_NEAR(across.models[0].domain->variables[0].excess, 3.5, 1e-9);
+  const auto square = report::gather_design(core::read_run(run("square")), run("square"), {fit});
+  EXPECT_EQ(square.models[0].domain->status, "inside");
+  // Without a domain in the fit file there is nothing to say.
+  const auto old = report::parse_fit(geometric_fit().dump(), "fit-a.json");
+  EXPECT_FALSE(report::gather_design(core::read_run(run("square")), run("square"), {old}).models[0].domain);
+}
+
 TEST_F(ReportData, UndeterminedParametersFlaggedFromTheNumbersOfOldFitFiles) {
   // A fit file written before the flags existed (no "flags" key), with the committed geometric-depth
   // fit's numbers: the report judges them itself (calibration::assess_parameter).

@@ -4,6 +4,7 @@
 // from load_report_data, which reads the files, so the numbers can be checked without gnuplot or a
 // browser.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,9 @@ struct ModelOnDesign {
   std::size_t fit = 0;                                  // index into ReportData::fits
   std::vector<double> percent_passing;                  // per class of the design's feed
   std::vector<std::vector<double>> along_deck_percent;  // per class, per segment
+  /// Where this design lies against the fit's calibration data (calibration::check_domain); empty when
+  /// the fit file has no domain.
+  std::optional<calibration::DomainCheck> domain;
 };
 
 struct DesignReport {
