@@ -176,10 +176,7 @@ json result_json(const Prediction& p) {
   // the *_total_* keys are there; discrepancy, the scale used (null: the fit file has none).
   out["total_band"] = p.total.has_value();
   if (p.total) {
-    out["d50_mm_total_low"] = number(to_mm(p.total->d50.low));
-    out["d50_mm_total_high"] = number(to_mm(p.total->d50.high));
-    out["ep_mm_total_low"] = number(to_mm(p.total->ep.low));
-    out["ep_mm_total_high"] = number(to_mm(p.total->ep.high));
+    calibration::add_partition_total_keys(out, *p.total);
   }
   out["discrepancy"] = nullptr;
   if (p.total) {

@@ -266,4 +266,14 @@ Discrepancy discrepancy_from_json(const json& j, const std::string& origin) {
   return d;
 }
 
+void add_partition_total_keys(nlohmann::json& out, const PredictionBands& total) {
+  const auto mm = [](double m) {
+    return std::isfinite(m) ? nlohmann::json(1e3 * m) : nlohmann::json(nullptr);
+  };
+  out["d50_mm_total_low"] = mm(total.d50.low);
+  out["d50_mm_total_high"] = mm(total.d50.high);
+  out["ep_mm_total_low"] = mm(total.ep.low);
+  out["ep_mm_total_high"] = mm(total.ep.high);
+}
+
 }  // namespace sift::calibration

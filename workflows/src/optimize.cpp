@@ -344,10 +344,7 @@ json optimize_json(const OptimizeOutcome& out) {
   j["outside_domain"] = r.domain ? json(r.domain->status != "inside") : json(nullptr);
   j["total_band"] = r.total.has_value();
   if (r.total) {
-    j["d50_mm_total_low"] = number(to_mm(r.total->d50.low));
-    j["d50_mm_total_high"] = number(to_mm(r.total->d50.high));
-    j["ep_mm_total_low"] = number(to_mm(r.total->ep.low));
-    j["ep_mm_total_high"] = number(to_mm(r.total->ep.high));
+    calibration::add_partition_total_keys(j, *r.total);
     auto& t = j["target"];
     if (g.target == core::GoalTarget::kD50) {
       t["total_low_mm"] = number(to_mm(r.target_total.low));

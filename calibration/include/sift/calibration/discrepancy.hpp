@@ -80,6 +80,10 @@ Discrepancy fit_discrepancy(const FitResult& fit, const std::vector<DesignData>&
 PredictionBands total_bands(const PredictionBands& parameter_bands, const Discrepancy& discrepancy,
                             double distance_spans);
 
+/// Writes the partition keys of a total band into `out` (`d50_mm_total_low/high`, `ep_mm_total_low/high`;
+/// null where not finite): one spelling for `sift predict` and `sift optimize`.
+void add_partition_total_keys(nlohmann::json& out, const PredictionBands& total);
+
 /// The fit file's "discrepancy" object ({passing, d50, ep} each {s0, s1, length_spans, t, designs,
 /// points}, scale and method named), and back (core::InputError naming `origin` and the key).
 nlohmann::json discrepancy_to_json(const Discrepancy& d);
