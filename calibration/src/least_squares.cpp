@@ -54,7 +54,7 @@ struct Objective {
   }
 };
 
-bool run_local(nlopt::algorithm algorithm, Objective& obj, const SolverOptions& o) {
+bool run_local(nlopt::algorithm algorithm, Objective& obj, const SolverOptions& o, std::vector<double> u) {
   const unsigned n = static_cast<unsigned>(obj.bounds.size());
   nlopt::opt local(algorithm, n);
   local.set_lower_bounds(std::vector<double>(n, 0.0));
@@ -65,7 +65,6 @@ bool run_local(nlopt::algorithm algorithm, Objective& obj, const SolverOptions& 
   local.set_maxeval(o.local_max_evaluations);
   // The initial trust region: a tenth of the box, so that a poor global point can still move far.
   local.set_initial_step(0.1);
-  std::vector<double> u = obj.best_u;
   double f = 0;
   try {
     const auto result = local.optimize(u, f);
@@ -123,12 +122,22 @@ Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::
   }
   // BOBYQA models the objective by a quadratic, which suits a sum of squares; it needs n >= 2 in NLopt
   // and can fail on a degenerate model, so the simplex method SBPLX is the fallback.
-  const bool ok = n >= 2 && run_local(nlopt::LN_BOBYQA, obj, options);
+  auto polish = [&](const std::vector<double>& from) {
+    const double before = obj.best;
+    if (n >= 2 && run_local(nlopt::LN_BOBYQA, obj, options, from)) {
+      if (obj.best < before) sol.local_algorithm = "LN_BOBYQA";
+    } else {
+      run_local(nlopt::LN_SBPLX, obj, options, obj.best_u);  // from the best point BOBYQA left
+      if (obj.best < before) sol.local_algorithm = "LN_SBPLX";
+    }
+  };
   sol.local_algorithm = "LN_BOBYQA";
-  if (!ok) {
-    run_local(nlopt::LN_SBPLX, obj, options);  // starts from the best point BOBYQA (or the global) left
-    sol.local_algorithm = "LN_SBPLX";
-  }
+  const std::vector<double> global_best = obj.best_u;
+  polish(global_best);
+  // DIRECT-L's few samples per dimension can leave its best point in a far basin of a box of six or more
+  // dimensions (a correlated pair such as a friction and its slope with the incline): the start (the
+  // model's defaults, physical values) is polished too, and the better of the two is kept.
+  if (options.global != GlobalAlgorithm::kNone && global_best != u0) polish(u0);
   sol.theta.resize(n);
   for (std::size_t k = 0; k < n; ++k) sol.theta[k] = to_physical(bounds[k], obj.best_u[k]);
   sol.ssr = obj.best;

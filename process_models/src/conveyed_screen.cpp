@@ -3,8 +3,10 @@
 #include "sift/process_models/conveyed_screen.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "sift/process_models/conveying.hpp"
 #include "sift/process_models/screen_models.hpp"
@@ -15,13 +17,53 @@ std::vector<ParameterDescriptor> bed_parameters() {
   const BedParameters d;
   return {
       {"bed_friction", "-", 0.02, 1.0, d.friction,
-       "effective friction of the bed on the deck in the conveying law: sets the transport speed", false},
+       "effective friction of the bed in the conveying law at the reference incline of 15 degrees: with "
+       "friction_per_tan_incline sets the transport speed",
+       false},
       {"attempts_per_impact", "-", 0.01, 20.0, d.attempts_per_impact,
        "attempts per deck impact of a particle in a thin bed: attempts per metre = this x f / v", true},
       {"crowding_load", "kg/m2", 0.01, 1000.0, d.crowding_load,
        "L_c: bed load (mass per area of deck) at which the attempt rate is halved by crowding", true},
       {"coarse_exclusion", "-", 0.0, 20.0, d.coarse_exclusion,
-       "g: a loaded bed keeps the coarse off the deck, rate x exp(-g (d/d_mean - 1) L / (L + L_c))", false}};
+       "g: a loaded bed keeps the coarse off the deck, rate x exp(-g (d/d_mean - 1) L / (L + L_c))", false},
+      {"sliding_attempts", "-", 0.0, 20.0, d.sliding_attempts,
+       "attempts per hole crossed while on the plate (the share 1 - phi of the time not in flight) in a thin "
+       "bed: attempts per metre = this x (1 - phi) / pitch_y",
+       false},
+      {"friction_per_tan_incline", "-", 0.0, 3.0, d.friction_per_tan_incline,
+       "rise of the conveying law's effective friction with tan(incline): mu = bed_friction + this x "
+       "(tan(alpha) - tan(15 deg)), at least 0.01",
+       false},
+      {"approach_per_incline", "-", 0.0, 2.0, d.approach_per_incline,
+       "a landing's approach angle to the deck normal per radian of incline: the hole seen foreshortened "
+       "along the flow to a_y cos(theta) - t sin(theta)",
+       false},
+      {"size_exclusion", "-", 0.0, 10.0, d.size_exclusion,
+       "g_0: the coarse attempt less than the fines even in a thin bed, rate x exp(-(g_0 + g L / (L + L_c)) "
+       "(d/d_mean - 1))",
+       false}};
+}
+
+core::ScreenDesign landing_view(const core::ScreenDesign& design, const BedParameters& bed) {
+  const double theta = bed.approach_per_incline * std::abs(design.incline_rad);
+  core::ScreenDesign seen = design;
+  const double pitch = design.pitch_y() * std::cos(theta);
+  seen.aperture_y = std::max(0.0, design.aperture_y * std::cos(theta) - design.thickness * std::sin(theta));
+  seen.bar_y = pitch - seen.aperture_y;
+  return seen;
+}
+
+double effective_friction(const core::ScreenDesign& design, const BedParameters& bed) {
+  // Centred on the reference incline, where most calibration designs sit: the two parameters are then
+  // nearly independent (a level-deck friction and a slope trade off against each other along the fit).
+  const double reference = std::tan(15.0 * std::numbers::pi / 180.0);
+  return std::max(0.01, bed.friction + bed.friction_per_tan_incline * (std::tan(design.incline_rad) - reference));
+}
+
+AttemptRates thin_bed_attempt_rates(const core::ScreenDesign& design, const BedParameters& bed, double v,
+                                    double impacts_per_s, double flight_fraction) {
+  return {bed.attempts_per_impact * impacts_per_s / v,
+          bed.sliding_attempts * (1.0 - flight_fraction) / design.pitch_y()};
 }
 
 namespace {
@@ -34,8 +76,19 @@ constexpr int kSubSteps = 4;
 constexpr double kMinSpeed = 1e-4;
 }  // namespace
 
-ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed, std::span<const double> p,
-                         const BedParameters& bed, int segments) {
+double mean_attempt_probability(const core::ScreenDesign& design, const BedParameters& bed, double p_landing,
+                                double p_sliding) {
+  const std::array<double, 1> end{design.length};
+  const ConveyingPath path = convey(design, effective_friction(design, bed), end);
+  const double t = path.arrival_time_s[0];
+  const double v = std::max(std::isfinite(t) && t > 0 ? design.length / t : kMinSpeed, kMinSpeed);
+  const AttemptRates r = thin_bed_attempt_rates(design, bed, v, path.impacts_per_s, path.flight_fraction);
+  const double total = r.landing + r.sliding;
+  return total > 0 ? (r.landing * p_landing + r.sliding * p_sliding) / total : p_sliding;
+}
+
+ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
+                         const AttemptProbabilities& p, const BedParameters& bed, int segments) {
   check_model_input(design, feed, segments);
   const std::size_t nc = feed.classes.size();
   const auto grid = deck_grid(design, feed, segments);
@@ -47,23 +100,24 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
   for (std::size_t k = 0; k + 1 < nb; ++k)
     for (int j = 1; j <= kSubSteps; ++j)
       at.push_back(grid.travelled[k] + (grid.travelled[k + 1] - grid.travelled[k]) * j / kSubSteps);
-  const ConveyingPath path = convey(design, bed.friction, at);
-  // A thrown particle attempts when it lands, once a cycle; one that never leaves the plate slides and
-  // attempts once per hole it crosses (docs/physics.md, "Attempts and outflow").
-  const bool thrown = normal_throw_number(design) > 1.0;
+  const ConveyingPath path = convey(design, effective_friction(design, bed), at);
 
   // survival[i]: the fraction of class i still on the deck; the load is the feed rate times what is left
   // (a feed without a rate is a trickle: no load).
-  std::vector<double> survival(nc, 1.0), hazard_unit(nc);
-  for (std::size_t i = 0; i < nc; ++i)
-    hazard_unit[i] = -std::log1p(-std::min(p[i], 1.0 - 1e-12));  // -ln(1 - p)
+  std::vector<double> survival(nc, 1.0), hazard_landing(nc), hazard_sliding(nc);
+  auto unit_hazard = [](double pk) { return -std::log1p(-std::min(pk, 1.0 - 1e-12)); };  // -ln(1 - p)
+  for (std::size_t i = 0; i < nc; ++i) {
+    hazard_landing[i] = unit_hazard(p.landing[i]);
+    hazard_sliding[i] = unit_hazard(p.sliding[i]);
+  }
   ConveyedBed out;
   out.travelled = grid.travelled;
   out.speed_m_s.assign(nb, std::numeric_limits<double>::quiet_NaN());
   out.load_kg_m2.assign(nb, std::numeric_limits<double>::quiet_NaN());
   out.attempts_per_m.assign(nc, std::vector<double>(nb, 0.0));
   out.cumulative.assign(nc * nb, 0.0);
-  std::vector<double> lambda(nc);
+  // lambda: attempts per metre (both kinds), hazard: the passing hazard per metre, per class.
+  std::vector<double> lambda(nc), hazard(nc);
   auto rates = [&](double v) {  // the attempt rates at the bed's current state and speed v
     double left = 0, md = 0;
     for (std::size_t i = 0; i < nc; ++i) {
@@ -73,13 +127,14 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
     }
     const double d_mean = left > 0 ? md / left : 0.0;
     const double load = feed.mass_rate_kg_s * left / design.width / v;
-    const double free_rate =
-        (thrown ? design.frequency_hz / v : 1.0 / design.pitch_y()) * bed.attempts_per_impact;
+    const AttemptRates free = thin_bed_attempt_rates(design, bed, v, path.impacts_per_s, path.flight_fraction);
     const double crowd = 1.0 / (1.0 + load / bed.crowding_load);
     const double depth_weight = load / (load + bed.crowding_load);
     for (std::size_t i = 0; i < nc; ++i) {
       const double rel = d_mean > 0 ? feed.classes[i].diameter / d_mean - 1.0 : 0.0;
-      lambda[i] = free_rate * crowd * std::exp(-bed.coarse_exclusion * rel * depth_weight);
+      const double cut = crowd * std::exp(-(bed.size_exclusion + bed.coarse_exclusion * depth_weight) * rel);
+      lambda[i] = (free.landing + free.sliding) * cut;
+      hazard[i] = (free.landing * hazard_landing[i] + free.sliding * hazard_sliding[i]) * cut;
     }
     return load;
   };
@@ -105,13 +160,13 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
     // Midpoint rule: the step takes the rates of the bed its first half leaves (second order in the
     // step, where the load falls fast near the feed).
     start = survival;
-    for (std::size_t i = 0; i < nc; ++i) survival[i] *= std::exp(-0.5 * lambda[i] * hazard_unit[i] * dy);
+    for (std::size_t i = 0; i < nc; ++i) survival[i] *= std::exp(-0.5 * hazard[i] * dy);
     rates(v);
     for (std::size_t i = 0; i < nc; ++i) {  // at the midpoint, as the step's rates
       attempts_sum[i] += lambda[i] * survival[i] * dy;
       travel_sum[i] += survival[i] * dy;
     }
-    for (std::size_t i = 0; i < nc; ++i) survival[i] = start[i] * std::exp(-lambda[i] * hazard_unit[i] * dy);
+    for (std::size_t i = 0; i < nc; ++i) survival[i] = start[i] * std::exp(-hazard[i] * dy);
   }
   if (v > 0) record(nb - 1, v, rates(v));
   out.mean_attempts_per_m.resize(nc);
@@ -122,7 +177,7 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
 }
 
 core::PassingResult conveyed_predict(const core::ScreenDesign& design, const core::Feed& feed,
-                                     std::span<const double> p, const BedParameters& bed, int segments) {
+                                     const AttemptProbabilities& p, const BedParameters& bed, int segments) {
   const ConveyedBed c = conveyed_bed(design, feed, p, bed, segments);
   return assemble_result(design, feed, segments, c.cumulative);
 }

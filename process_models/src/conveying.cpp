@@ -60,6 +60,18 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
   int step_in_cycle = 0, repeats = 0;
   double y_cycle = 0, vy_cycle = vy;
   bool periodic = false;
+  // Landings counted at the last cycle boundaries (newest last): the impact rate over the last whole cycles.
+  constexpr std::size_t kRateCycles = 4;
+  std::array<long, kRateCycles + 1> landings_at{};
+  std::array<double, kRateCycles + 1> flight_at{};  // and the time in flight
+  std::array<double, kRateCycles + 1> angle_at{};   // and the sum of the landings' approach angles
+  double angle_sum = 0;
+  long landings = 0, cycles = 0;
+  // A landing counts as an impact when its flight lasted at least 1/32 of a cycle (a guard against a
+  // flight of a step or two; the shortest flights of a thrown bed are longer, a tenth of a cycle at a
+  // normal throw number of 1.05).
+  constexpr int kImpactFlightSteps = kStepsPerCycle / 32;
+  int flight_steps = 0;
   while (next < distances.size() && t < max_time_s) {
     if (++step_in_cycle == kStepsPerCycle) {
       step_in_cycle = 0;
@@ -70,6 +82,13 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
       }
       y_cycle = y;
       vy_cycle = vy;
+      std::rotate(landings_at.begin(), landings_at.begin() + 1, landings_at.end());
+      landings_at.back() = landings;
+      std::rotate(flight_at.begin(), flight_at.begin() + 1, flight_at.end());
+      flight_at.back() = flight_time;
+      std::rotate(angle_at.begin(), angle_at.begin() + 1, angle_at.end());
+      angle_at.back() = angle_sum;
+      ++cycles;
     }
     const double sn = sin_at[phase], cs = cos_at[phase];
     const double sn_next = sin_at[phase + 1], cs_next = cos_at[phase + 1];
@@ -92,6 +111,8 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
       z = az_amp * sn_next;
       vz = az_amp * w * cs_next;
     } else {
+      if (contact) flight_steps = 0;  // take-off
+      ++flight_steps;
       contact = false;
       vy += gy * dt;
       vz += gz * dt;
@@ -100,7 +121,12 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
       t += dt;
       flight_time += dt;
       const double zp = az_amp * sn_next, vzp = az_amp * w * cs_next;
-      if (z <= zp) {  // lands: the normal velocity is lost, the slip is cut by at most mu times that impulse
+      // Just after take-off the stepped mass can dip below the exact plate while still moving up faster
+      // than it (the step's error, not a landing: the plate falls away faster than g): it is put back on
+      // the plate's surface and flies on. A landing meets the plate at a closing speed.
+      if (z <= zp && vzp <= vz) {
+        z = zp;
+      } else if (z <= zp) {  // lands: the normal velocity is lost, the slip is cut by at most mu times that impulse
         const double jn = vzp - vz;
         const double u = vy - ay_amp * w * cs_next;
         const double cut = std::min(std::abs(u), friction * jn);
@@ -108,6 +134,10 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
         z = zp;
         vz = vzp;
         contact = true;
+        if (flight_steps >= kImpactFlightSteps) {
+          ++landings;
+          angle_sum += std::atan2(std::abs(u), jn);  // to the deck normal, in the flow plane
+        }
       }
     }
     while (next < distances.size() && y >= distances[next]) {
@@ -123,6 +153,18 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
         out.arrival_time_s[next] = t + (distances[next] - y) / advance * period;
   }
   out.flight_fraction = t > 0 ? flight_time / t : 0.0;
+  if (s.frequency_hz > 0 && cycles > 0) {
+    // Over the last whole cycles, up to kRateCycles (fewer when the march ended sooner): the periodic
+    // motion's share, free of the release transient and of where the march happened to stop (which
+    // would make both jump as a parameter moves the stop by a cycle).
+    const long n = std::min<long>(cycles, static_cast<long>(kRateCycles));
+    const std::size_t first = kRateCycles - static_cast<std::size_t>(n);
+    const double span = static_cast<double>(n) / s.frequency_hz;
+    out.impacts_per_s = static_cast<double>(landings_at.back() - landings_at[first]) / span;
+    out.flight_fraction = (flight_at.back() - flight_at[first]) / span;
+    const long landed = landings_at.back() - landings_at[first];
+    if (landed > 0) out.landing_angle_rad = (angle_at.back() - angle_at[first]) / static_cast<double>(landed);
+  }
   return out;
 }
 

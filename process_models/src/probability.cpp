@@ -90,4 +90,10 @@ double ShapeProbability::probability(const core::ScreenDesign& s, double d, std:
   return s.open_area() * std::pow(f, exponent);
 }
 
+double ShapeProbability::isotropic_probability(const core::ScreenDesign& s, double d,
+                                               std::span<const double> params) {
+  const double f = size_factor(s, d);
+  return f > 0.0 ? s.open_area() * std::pow(f, params[0]) : 0.0;
+}
+
 }  // namespace sift::process_models

@@ -29,7 +29,7 @@ from ._errors import InputError, RuntimeFailure
 
 __all__ = [
     "Case", "Fit", "InputError", "Prediction", "Run", "RuntimeFailure", "Snapshots", "case_schema", "executable",
-    "conveying_speed", "explore", "fit", "last_checkpoint_time", "list_models", "load_case", "load_fit", "optimize", "passage", "read_run", "report",
+    "conveying_motion", "conveying_speed", "explore", "fit", "last_checkpoint_time", "list_models", "load_case", "load_fit", "optimize", "passage", "read_run", "report",
     "simulate", "study",
 ]
 
@@ -435,8 +435,16 @@ def conveying_speed(amplitude_mm, frequency_hz, angle_deg, incline_deg, friction
     `incline_deg` that moves by `amplitude_mm` sin(2 pi f t) along a line at `angle_deg` to it, with the
     effective friction `friction` (the model's bed_friction; 0.25 by default). 0 when the mass never gets
     there (a stalled bed)."""
-    return _sift.conveying_speed(float(amplitude_mm), float(frequency_hz), float(angle_deg), float(incline_deg),
-                                 float(friction), float(distance_m))
+    return conveying_motion(amplitude_mm, frequency_hz, angle_deg, incline_deg, friction, distance_m)["speed_m_s"]
+
+
+def conveying_motion(amplitude_mm, frequency_hz, angle_deg, incline_deg, friction=0.25, distance_m=0.57):
+    """The conveying law's motion, as `conveying_speed` runs it: a dict of `speed_m_s`, `impacts_per_s`
+    (landings per second over the last whole cycles: the frequency while the mass is thrown once a cycle,
+    fewer beyond the normal throw number sqrt(1 + pi^2) = 3.30, 0 when it never leaves the plate),
+    `flight_fraction` (of the time in the air over those cycles) and `normal_throw_number`."""
+    return dict(_sift.conveying_motion(float(amplitude_mm), float(frequency_hz), float(angle_deg),
+                                       float(incline_deg), float(friction), float(distance_m)))
 
 
 def list_models():

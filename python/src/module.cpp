@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <cstdint>
 #include <cstdio>
 #include <map>
@@ -211,8 +212,8 @@ py::dict snapshot_frame(const std::string& path, std::size_t index) {
 }
 
 // ---- the conveying law (process_models/conveying.hpp): the bed's speed from the stroke and the incline.
-double conveying_speed(double amplitude_mm, double frequency_hz, double angle_deg, double incline_deg,
-                       double friction, double distance_m) {
+py::dict conveying_motion(double amplitude_mm, double frequency_hz, double angle_deg, double incline_deg,
+                          double friction, double distance_m) {
   auto in = [](const char* field, double v, double lo, double hi, const char* allowed) {
     if (!(v >= lo && v <= hi)) throw core::InputError(field, std::to_string(v), allowed);
   };
@@ -228,8 +229,15 @@ double conveying_speed(double amplitude_mm, double frequency_hz, double angle_de
   s.vibration_angle_rad = core::units::from_deg(angle_deg);
   s.incline_rad = core::units::from_deg(incline_deg);
   const std::vector<double> at = {distance_m};
-  const double t = process_models::convey(s, friction, at).arrival_time_s[0];
-  return std::isfinite(t) && t > 0 ? distance_m / t : 0.0;
+  const auto path = process_models::convey(s, friction, at);
+  const double t = path.arrival_time_s[0];
+  py::dict d;
+  d["speed_m_s"] = std::isfinite(t) && t > 0 ? distance_m / t : 0.0;
+  d["impacts_per_s"] = path.impacts_per_s;
+  d["flight_fraction"] = path.flight_fraction;
+  d["landing_angle_deg"] = path.landing_angle_rad * 180.0 / std::numbers::pi;
+  d["normal_throw_number"] = process_models::normal_throw_number(s);
+  return d;
 }
 
 // ---- models and fits: `sift fit --list-models`, `sift fit` (its --json document and its fit file).
@@ -632,7 +640,7 @@ PYBIND11_MODULE(_sift, m) {
   m.def("read_events", &read_events, py::arg("path"), py::arg("table"));
   m.def("snapshot_index", &snapshot_index, py::arg("path"));
   m.def("snapshot_frame", &snapshot_frame, py::arg("path"), py::arg("index"));
-  m.def("conveying_speed", &conveying_speed, py::arg("amplitude_mm"), py::arg("frequency_hz"),
+  m.def("conveying_motion", &conveying_motion, py::arg("amplitude_mm"), py::arg("frequency_hz"),
         py::arg("angle_deg"), py::arg("incline_deg"), py::arg("friction"), py::arg("distance_m"));
   m.def("list_models", &list_models);
   m.def("fit", &fit, py::arg("inputs"), py::arg("model"), py::arg("overall"), py::arg("along_deck"),

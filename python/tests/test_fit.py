@@ -147,7 +147,18 @@ def test_conveying_speed_is_the_inclined_plane_on_a_still_deck():
     a = 9.81 * (0.5 - 0.3 * np.cos(np.pi / 6))
     assert sift.conveying_speed(0, 20, 45, 30, friction=0.3) == pytest.approx(0.57 / np.sqrt(2 * 0.57 / a), rel=5e-3)
     assert sift.conveying_speed(0, 20, 45, 10, friction=0.3) == 0.0  # tan 10 deg < 0.3: it never moves
-    assert sift.conveying_speed(1.0, 20, 45, 15) == pytest.approx(0.276, abs=0.002)  # the base case's bed
+    assert sift.conveying_speed(1.0, 20, 45, 15) == pytest.approx(0.271, abs=0.002)  # the base case's bed
     with pytest.raises(sift.InputError) as e:
         sift.conveying_speed(-1, 20, 45, 15)
     assert e.value.field == "amplitude_mm"
+
+
+def test_conveying_motion_lands_once_a_cycle_and_never_below_a_throw_of_one():
+    base = sift.conveying_motion(1.0, 20, 45, 15)
+    assert base["speed_m_s"] == sift.conveying_speed(1.0, 20, 45, 15)
+    assert base["normal_throw_number"] == pytest.approx(1.18, abs=0.01)
+    assert base["impacts_per_s"] == 20.0  # thrown once a cycle (1 < throw number < 4.6)
+    assert 0 < base["flight_fraction"] < 1
+    assert 0 < base["landing_angle_deg"] < 90
+    still = sift.conveying_motion(0.5, 20, 45, 15)  # throw number 0.59: it rides the plate
+    assert still["impacts_per_s"] == 0.0 and still["flight_fraction"] == 0.0

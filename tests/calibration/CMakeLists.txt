@@ -27,3 +27,6 @@ sift_add_test(test_discrepancy test_discrepancy.cpp LIBS sift_calibration LABELS
 # Joint calibration on passings, p per attempt and attempts per metre: interval coverage on synthetic data.
 sift_add_test(test_joint_calibration test_joint_calibration.cpp LIBS sift_calibration sift_io LABELS unit)
 target_compile_definitions(test_joint_calibration PRIVATE SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The same with the 30-set coverage test (minutes): opt-in.
+sift_add_test(test_joint_coverage test_joint_calibration.cpp LIBS sift_calibration sift_io LABELS long)
+target_compile_definitions(test_joint_coverage PRIVATE SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SIFT_JOINT_COVERAGE=1)

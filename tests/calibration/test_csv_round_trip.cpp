@@ -176,7 +176,10 @@ TEST_P(EveryModel, WhatThePredictionReadsSurvivesTheCsv) {
       ASSERT_EQ(o.along_deck_fraction.size(), p.along_deck_fraction.size());
       for (std::size_t s = 0; s < p.along_deck_fraction.size(); ++s) {
         EXPECT_NEAR(q.along_deck_fraction[s], p.along_deck_fraction[s], 1e-13);
-        EXPECT_NEAR(o.along_deck_fraction[s], p.along_deck_fraction[s], 1e-15);
+        // The writer rounds a segment's count to a whole one when it is within 1e-9 of it relative
+        // (io/src/measured_csv.cpp, kCountTolerance: lab counts stay integers), which a class passing all
+        // but 1e-9 of its feed in the first segment meets.
+        EXPECT_NEAR(o.along_deck_fraction[s], p.along_deck_fraction[s], 2e-9);
       }
     }
   }

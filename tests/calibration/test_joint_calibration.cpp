@@ -87,6 +87,9 @@ cal::FitOptions options(bool micro) {
 
 }  // namespace
 
+#ifdef SIFT_JOINT_COVERAGE
+// 30 synthetic sets, each fitted with every term: about 4 minutes of one core, so an opt-in test (ctest
+// label `long`; the default suite keeps the single-set check below).
 TEST(JointCalibration, IntervalsCoverTheTruthAndTheMicroscopicTermsDetermineTheRate) {
   const auto m = pm::find_model("shape-conveyed");
   ASSERT_NE(m.attempts_per_m, nullptr);
@@ -105,28 +108,42 @@ TEST(JointCalibration, IntervalsCoverTheTruthAndTheMicroscopicTermsDetermineTheR
       const auto& p = fit.parameters[k];
       if (p.ci_low <= truth[k] && truth[k] <= p.ci_high) ++covered[k];
     }
-    if (set == 0) {
-      // Passings alone on the same data: with designs run this differently they determine the rate too
-      // (the model is true here; on DEM data the trade-off comes from its misfit), but less tightly.
-      const auto loose = cal::fit_model(m, data, options(false));
-      const std::size_t kappa = m.parameter_index("attempts_per_impact", "");
-      const auto width = [](const cal::ParameterEstimate& e) { return std::log(e.ci_high / e.ci_low); };
-      std::printf("  attempts_per_impact: joint %.4g [%.4g, %.4g], passings only %.4g [%.4g, %.4g]\n",
-                  fit.parameters[kappa].value, fit.parameters[kappa].ci_low, fit.parameters[kappa].ci_high,
-                  loose.parameters[kappa].value, loose.parameters[kappa].ci_low,
-                  loose.parameters[kappa].ci_high);
-      EXPECT_LT(width(fit.parameters[kappa]), width(loose.parameters[kappa]));
-    }
   }
   int total = 0;
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    std::printf("  %-20s covered in %d of %d sets\n", m.parameters[k].name.c_str(), covered[k], kSets);
+    std::printf("  %-24s covered in %d of %d sets\n", m.parameters[k].name.c_str(), covered[k], kSets);
     // 95 % of 30 with a binomial sd of 1.2: 23 or more unless something is wrong (P(<= 22) = 0.002).
     EXPECT_GE(covered[k], 23) << m.parameters[k].name;
     total += covered[k];
   }
-  // 171 of 180 expected, sd 2.9.
-  EXPECT_GE(total, 162);
+  // 95 % of 30 k intervals, less three binomial sds.
+  const double n = kSets * static_cast<double>(truth.size());
+  std::printf("  all: %d of %.0f\n", total, n);
+  EXPECT_GE(total, 0.95 * n - 3 * std::sqrt(n * 0.95 * 0.05));
+}
+#endif
+
+// One synthetic set: the joint fit's intervals cover the truth of the attempt rate and the friction, and
+// the microscopic terms narrow the attempt rate's interval against passings alone.
+TEST(JointCalibration, OneSetIsCoveredAndTheMicroscopicTermsNarrowTheRate) {
+  const auto m = pm::find_model("shape-conveyed");
+  std::vector<double> truth = m.defaults();
+  truth[m.parameter_index("attempts_per_impact", "")] = 0.8;
+  truth[m.parameter_index("crowding_load", "")] = 6.0;
+  truth[m.parameter_index("coarse_exclusion", "")] = 1.5;
+  std::mt19937_64 rng(2026);
+  const auto data = synthesize(m, truth, cases(), rng);
+  const auto joint = cal::fit_model(m, data, options(true));
+  const auto loose = cal::fit_model(m, data, options(false));
+  for (const char* name : {"attempts_per_impact", "bed_friction", "friction_per_tan_incline"}) {
+    const auto& e = joint.parameters[m.parameter_index(name, "")];
+    const double t = truth[m.parameter_index(name, "")];
+    EXPECT_LE(e.ci_low, t) << name;
+    EXPECT_GE(e.ci_high, t) << name;
+  }
+  const std::size_t kappa = m.parameter_index("attempts_per_impact", "");
+  const auto width = [](const cal::ParameterEstimate& e) { return std::log(e.ci_high / e.ci_low); };
+  EXPECT_LT(width(joint.parameters[kappa]), width(loose.parameters[kappa]));
 }
 
 TEST(JointCalibration, TheTermNeedsAModelWhoseAttemptsAreLandings) {
@@ -142,3 +159,4 @@ TEST(JointCalibration, TheTermNeedsAModelWhoseAttemptsAreLandings) {
   const auto r = constant.attempts_per_m(data[0].design, data[0].feed, constant.defaults(), 10);
   for (double x : r) EXPECT_EQ(x, constant.defaults().back());
 }
+

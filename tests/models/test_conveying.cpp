@@ -85,9 +85,11 @@ TEST(Conveying, AThrowingDeckConveysAndTheStepIsConverged) {
 TEST(ConveyedScreen, AThinBedAttemptsOncePerImpact) {
   const auto s = base();
   const auto f = feed(1e-6);  // a trickle: load far below the crowding load
-  const std::vector<double> p(8, 0.1);
+  const AttemptProbabilities p{std::vector<double>(8, 0.1), std::vector<double>(8, 0.1)};
   BedParameters bed;
   bed.attempts_per_impact = 0.8;
+  bed.sliding_attempts = 0;  // landings only
+  bed.size_exclusion = 0;    // every size alike
   const auto c = conveyed_bed(s, f, p, bed, 10);
   for (std::size_t b = 1; b < c.travelled.size(); ++b) {
     ASSERT_GT(c.speed_m_s[b], 0);
@@ -95,6 +97,73 @@ TEST(ConveyedScreen, AThinBedAttemptsOncePerImpact) {
     // exact but for the crowding factor 1 / (1 + L / L_c) and the coarse factor, both within 1e-3 of 1
     EXPECT_NEAR(c.attempts_per_m[0][b], 0.8 * 20 / c.speed_m_s[b], 2e-3 * 0.8 * 20 / c.speed_m_s[b]) << b;
   }
+}
+
+// A plastic point mass on a plate vibrating normal to itself (z_p = A sin(w t), Gamma = A w^2 / g normal to
+// the deck) takes off at sin(phi_0) = 1 / Gamma and lands at the first phi_1 > phi_0 where its parabola
+// meets the plate: Gamma (sin phi_1 - sin phi_0) = Gamma cos(phi_0) (phi_1 - phi_0) - (phi_1 - phi_0)^2 / 2
+// (phases in radians, lengths in g / w^2). Its flight fraction is (phi_1 - phi_0) / 2 pi while that is
+// below 1 (Gamma < sqrt(1 + pi^2) = 3.30); it lands once a cycle until the period doubles (Gamma near 4.6)
+// and never leaves the plate below Gamma = 1.
+TEST(Conveying, FlightAndImpactsOfAPlasticMassAreTheClosedForm) {
+  auto s = base();
+  const std::vector<double> at = {0.57};
+  auto with_throw = [&](double gamma) {
+    const double w = 2 * std::numbers::pi * s.frequency_hz;
+    s.amplitude = gamma * 9.81 * std::cos(s.incline_rad) / (w * w * std::sin(s.vibration_angle_rad));
+    return convey(s, 0.22, at);
+  };
+  auto flight_fraction = [](double gamma) {
+    const double phi0 = std::asin(1 / gamma);
+    auto gap = [&](double phi) {  // the mass's height above the plate, g / w^2
+      const double x = phi - phi0;
+      return gamma * std::cos(phi0) * x - 0.5 * x * x - gamma * (std::sin(phi) - std::sin(phi0));
+    };
+    double lo = phi0 + 1e-3, hi = phi0 + 2 * std::numbers::pi;  // gap > 0 at lo, < 0 at hi for gamma < 3.3
+    for (int k = 0; k < 100; ++k) (gap(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
+    return (lo - phi0) / (2 * std::numbers::pi);
+  };
+  const auto still = with_throw(0.8);
+  EXPECT_EQ(still.impacts_per_s, 0.0);
+  EXPECT_EQ(still.flight_fraction, 0.0);
+  for (double gamma : {1.18, 1.5, 2.0, 2.5, 3.0}) {
+    const auto path = with_throw(gamma);
+    EXPECT_DOUBLE_EQ(path.impacts_per_s, 20.0) << gamma;
+    // Within three steps of 1/128 of a cycle: the landing falls within a step, the take-off within two
+    // (it grazes: the mass leaves the plate at zero relative speed and acceleration, so the stepped mass
+    // separates late; 2.6 steps late at 1.18, under 2 from 1.5 up).
+    EXPECT_NEAR(path.flight_fraction, flight_fraction(gamma), 3.0 / 128) << gamma;
+  }
+  EXPECT_DOUBLE_EQ(with_throw(4.0).impacts_per_s, 20.0);  // flights a cycle long, once a cycle
+  EXPECT_NEAR(with_throw(4.0).flight_fraction, 1.0, 3.0 / 128);
+  EXPECT_LT(with_throw(5.0).impacts_per_s, 20.0);  // period doubled: fewer landings than cycles
+}
+
+TEST(ConveyedScreen, ADeckThatNeverThrowsAttemptsPerHoleCrossed) {
+  auto s = base();
+  s.amplitude = 0.6e-3;  // throw number 0.71: the bed slides with the plate, never thrown
+  s.incline_rad = core::units::from_deg(20);
+  ASSERT_LT(normal_throw_number(s), 1.0);
+  const AttemptProbabilities p{std::vector<double>(8, 0.1), std::vector<double>(8, 0.1)};
+  BedParameters bed;
+  bed.friction = 0.2;
+  bed.sliding_attempts = 0.7;
+  bed.size_exclusion = 0;
+  const auto c = conveyed_bed(s, feed(1e-6), p, bed, 10);
+  for (std::size_t b = 1; b < c.travelled.size(); ++b)
+    // exact but for the crowding and coarse factors, within 1e-3 of 1 in a trickle
+    EXPECT_NEAR(c.attempts_per_m[0][b], 0.7 / s.pitch_y(), 2e-3 * 0.7 / s.pitch_y()) << b;
+  // With g_0 > 0 the coarse attempt less than the fines even in a trickle, by exp(-g_0 (d/d_mean - 1)).
+  bed.size_exclusion = 0.5;
+  const auto sized = conveyed_bed(s, feed(1e-6), p, bed, 10);
+  const double d_mean = 0.125 * (1.0 + 1.5 + 2.0 + 2.5 + 3.0 + 3.25 + 4.0 + 5.0);  // mm, at the feed end
+  EXPECT_NEAR(sized.attempts_per_m[7][0] / sized.attempts_per_m[0][0], std::exp(-0.5 * (5.0 - 1.0) / d_mean),
+              1e-3);
+  // The DEM's p per attempt of such a deck is the sliding one; of a thrown deck it lies between the two.
+  EXPECT_DOUBLE_EQ(mean_attempt_probability(s, bed, 0.3, 0.1), 0.1);
+  const double mixed = mean_attempt_probability(base(), bed, 0.3, 0.1);
+  EXPECT_GT(mixed, 0.1);
+  EXPECT_LT(mixed, 0.3);
 }
 
 TEST(ConveyedScreen, PassingRespondsToHowTheScreenIsRun) {

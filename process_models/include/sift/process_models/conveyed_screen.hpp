@@ -2,16 +2,25 @@
 // A screen model that responds to how the screen is run (docs/models.md, "Operating conditions"): the
 // feed rate, the stroke (amplitude, frequency, angle) and the incline act through the bed.
 //   - transport: the bed moves along the deck as the point mass of the conveying law (conveying.hpp) with
-//     an effective friction, v(y) from its arrival times, accelerating on steep decks;
+//     an effective friction rising with the incline, v(y) from its arrival times;
 //   - load: the bed's mass per area of deck L(y) = (remaining mass flow / width) / v(y), absolute (kg/m2,
 //     the solid depth L / rho_p times the bed's solids fraction gives its depth);
-//   - attempts: a particle in a thin bed attempts once per impact, f / v per metre, times an efficiency;
-//     a loaded bed crowds the deck (the rate divided by 1 + L / L_c, Soldinger's crowded regime) and keeps
-//     the coarse on top (times exp(-g (d/d_mean - 1) L / (L + L_c)), the coarse riding on the fines as in
-//     Standish's stratification), d_mean the mass-weighted mean diameter of what is still on the deck;
-//   - passage: the probability law's p per attempt, each class's hazard per metre -lambda ln(1 - p), the
-//     class flows marched down the deck (the load falls as the fines pass).
-// Parameters: the law's, then bed_friction, attempts_per_impact, crowding_load, coarse_exclusion.
+//   - attempts of two kinds (docs/physics.md counts both): a thrown particle attempts when it lands, at
+//     the conveying law's impact rate n over v per metre, times an efficiency; while it is on the plate
+//     (the share 1 - phi of the time not in flight) it slides over the holes and attempts once per hole
+//     crossed, 1 / pitch_y per metre, times a second efficiency. A low throw (Gamma_n near 1) is mostly
+//     sliding, a high one mostly landings. Both kinds are cut alike by the load: a loaded bed crowds the
+//     deck (the rate divided by 1 + L / L_c, Soldinger's crowded regime) and keeps the coarse on top
+//     (times exp(-(g_0 + g L / (L + L_c)) (d/d_mean - 1)), the coarse riding on the fines as in Standish's
+//     stratification, and attempting less even in a thin bed, as the DEM's do), d_mean the mass-weighted
+//     mean diameter of what is still on the deck;
+//   - passage: a landing passes with the law's isotropic p on the hole as the landing sees it
+//     (foreshortened along the flow by the approach angle, which grows with the incline; no orientation
+//     otherwise), a sliding particle with the law's full p (a slot along the flow is a long hole to slide
+//     into); each class's hazard per metre is the sum over both kinds of -lambda ln(1 - p), the class
+//     flows marched down the deck (the load falls as the fines pass).
+// Parameters: the law's, then bed_friction, attempts_per_impact, crowding_load, coarse_exclusion,
+// sliding_attempts, friction_per_tan_incline, approach_per_incline, size_exclusion.
 #include <span>
 #include <string>
 #include <vector>
@@ -23,13 +32,50 @@
 
 namespace sift::process_models {
 
-/// The conveyed bed's four parameters (in this order after the probability law's).
+/// The conveyed bed's eight parameters (in this order after the probability law's).
 struct BedParameters {
-  double friction = 0.25;          // effective friction of the conveying law
+  double friction = 0.25;          // effective friction of the conveying law at a 15 degree incline
   double attempts_per_impact = 1;  // attempts per deck impact in a thin bed
   double crowding_load = 10;       // L_c, kg/m2
   double coarse_exclusion = 1;     // g
+  double sliding_attempts = 1;     // attempts per hole crossed on the plate in a thin bed
+  double friction_per_tan_incline = 0.75;  // the effective friction's rise with tan(incline)
+  double approach_per_incline = 0.3;       // a landing's approach angle to the deck normal over the incline
+  double size_exclusion = 0.5;             // g_0: the coarse attempt less even in a thin bed
 };
+
+/// The deck as a landing particle sees it (docs/models.md, "Operating conditions"): a particle that falls
+/// onto a deck inclined at alpha approaches it at theta = approach_per_incline x alpha to its normal, so
+/// the hole's length along the flow is foreshortened to a_y cos(theta) - t sin(theta) (the plate's
+/// thickness t shades the rest) within a pitch p_y cos(theta); across the flow nothing changes. The
+/// returned design has those apertures and pitches (an aperture of 0 where the hole is shaded shut).
+core::ScreenDesign landing_view(const core::ScreenDesign& design, const BedParameters& bed);
+
+/// The conveying law's effective friction on `design`: friction + friction_per_tan_incline (tan(alpha) -
+/// tan(15 deg)), at least 0.01. A
+/// bed's speed depends far less on the incline than a point mass of one friction does: the DEM's beds
+/// convey as if their friction grew with the incline, about 0.9 tan(alpha) over 5-25 degrees
+/// (docs/study-operating-space.md), as a bed that shears and rolls over itself more on a steeper deck.
+double effective_friction(const core::ScreenDesign& design, const BedParameters& bed);
+
+/// p per attempt of each kind, per class of the feed.
+struct AttemptProbabilities {
+  std::vector<double> landing;  // a particle landing on the deck
+  std::vector<double> sliding;  // one sliding over a hole
+};
+
+/// The two attempt rates of a thin bed (per metre, before crowding) where the bed moves at v: landings
+/// (impacts per second over v, times attempts_per_impact) and holes crossed on the plate.
+struct AttemptRates {
+  double landing = 0, sliding = 0;
+};
+AttemptRates thin_bed_attempt_rates(const core::ScreenDesign& design, const BedParameters& bed, double v,
+                                    double impacts_per_s, double flight_fraction);
+
+/// p per attempt averaged over the attempts of a thin bed on `design` (landings and crossings weighted by
+/// their rates at the bed's mean speed over the deck): what a DEM run's p per attempt measures.
+double mean_attempt_probability(const core::ScreenDesign& design, const BedParameters& bed, double p_landing,
+                                double p_sliding);
 std::vector<ParameterDescriptor> bed_parameters();
 
 /// What the conveyed bed is at each segment boundary of the deck (the model's own quantities, for `sift
@@ -45,28 +91,37 @@ struct ConveyedBed {
   std::vector<double> mean_attempts_per_m;
 };
 
-/// Marches the class flows down the deck with p per attempt `p` (one per class of `feed`).
-ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed, std::span<const double> p,
-                         const BedParameters& bed, int segments);
+/// Marches the class flows down the deck with p per attempt `p` (one per class of `feed`, per kind).
+ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
+                         const AttemptProbabilities& p, const BedParameters& bed, int segments);
 
 /// The screen model: Probability gives p per attempt, the bed the attempts.
 template <class Probability>
 struct ConveyedScreen {
   static constexpr std::size_t kBed = Probability::kParameterCount;
-  static constexpr std::size_t kParameterCount = kBed + 4;
+  static constexpr std::size_t kParameterCount = kBed + 8;
   static std::string name() { return std::string(Probability::kName) + "-conveyed"; }
   static std::vector<ParameterDescriptor> parameters() {
     return concat(Probability::parameters(), bed_parameters());
   }
+  /// p per attempt as the DEM counts it: landings and crossings together (mean_attempt_probability).
   static double probability(const core::ScreenDesign& s, double d, std::span<const double> params) {
-    return Probability::probability(s, d, params.first(Probability::kParameterCount));
+    const auto law = params.first(Probability::kParameterCount);
+    const BedParameters b = bed(params);
+    return mean_attempt_probability(s, b, landing_probability(landing_view(s, b), d, law),
+                                    Probability::probability(s, d, law));
   }
   static double single_particle_probability(const core::ScreenDesign& s, double d,
                                             std::span<const double> params) {
     return probability(s, d, params);
   }
+  /// A landing's p: the law's isotropic p on the deck as the landing sees it (0 where the hole is shut).
+  static double landing_probability(const core::ScreenDesign& seen, double d, std::span<const double> law) {
+    return seen.aperture_y > 0 ? Probability::isotropic_probability(seen, d, law) : 0.0;
+  }
   static BedParameters bed(std::span<const double> params) {
-    return {params[kBed], params[kBed + 1], params[kBed + 2], params[kBed + 3]};
+    return {params[kBed],     params[kBed + 1], params[kBed + 2], params[kBed + 3],
+            params[kBed + 4], params[kBed + 5], params[kBed + 6], params[kBed + 7]};
   }
   static core::PassingResult predict(const core::ScreenDesign& design, const core::Feed& feed,
                                      std::span<const double> params, int segments);
@@ -75,17 +130,22 @@ struct ConveyedScreen {
     return conveyed_bed(design, feed, probabilities(design, feed, params), bed(params), segments)
         .mean_attempts_per_m;
   }
-  static std::vector<double> probabilities(const core::ScreenDesign& design, const core::Feed& feed,
-                                           std::span<const double> params) {
-    std::vector<double> p(feed.classes.size());
-    for (std::size_t i = 0; i < p.size(); ++i) p[i] = probability(design, feed.classes[i].diameter, params);
+  static AttemptProbabilities probabilities(const core::ScreenDesign& design, const core::Feed& feed,
+                                            std::span<const double> params) {
+    const auto law = params.first(Probability::kParameterCount);
+    const core::ScreenDesign seen = landing_view(design, bed(params));
+    AttemptProbabilities p;
+    for (const auto& c : feed.classes) {
+      p.landing.push_back(landing_probability(seen, c.diameter, law));
+      p.sliding.push_back(Probability::probability(design, c.diameter, law));
+    }
     return p;
   }
 };
 
 /// The shared part of ConveyedScreen::predict once p per class is known.
 core::PassingResult conveyed_predict(const core::ScreenDesign& design, const core::Feed& feed,
-                                     std::span<const double> p, const BedParameters& bed, int segments);
+                                     const AttemptProbabilities& p, const BedParameters& bed, int segments);
 
 template <class Probability>
 core::PassingResult ConveyedScreen<Probability>::predict(const core::ScreenDesign& design,

@@ -58,6 +58,9 @@ struct ShapeProbability {
   static constexpr std::size_t kParameterCount = 2;
   static std::vector<ParameterDescriptor> parameters();
   static double probability(const core::ScreenDesign& s, double d, std::span<const double> params);
+  /// The law without its orientation term (s = 0, exponent k): p of a particle that falls onto the deck
+  /// from above, which sees the hole's size but not its orientation to the flow.
+  static double isotropic_probability(const core::ScreenDesign& s, double d, std::span<const double> params);
 };
 
 }  // namespace sift::process_models
