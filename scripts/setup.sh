@@ -2,6 +2,9 @@
 # Installs every Debian package that sift's build, tests and demo need.
 # Idempotent: only packages that are missing are installed.
 # Set SIFT_WITH_CHROMIUM=1 to also install the headless browser used by the report test.
+# Set SIFT_WITH_PEERS=1 to also install the LIGGGHTS peer (Debian's liggghts 3.8: /usr/bin/liggghts) that
+# scripts/liggghts_screen.py and bench/liggghts/time_screen.sh run against sift (docs/performance.md), and
+# GNU time (/usr/bin/time -v), with which the timing driver reads each run's peak memory.
 # clang-format: the format check (scripts/check_format.sh). clang, its sanitizer run times
 # (libclang-rt-dev: not pulled in without recommends) and LLVM's OpenMP with Archer (libomp-dev): the
 # ThreadSanitizer build (docs/testing.md). pybind11 and the python3 packages: the Python package
@@ -21,6 +24,9 @@ packages=(
 )
 if [[ "${SIFT_WITH_CHROMIUM:-0}" == "1" ]]; then
   packages+=(chromium)
+fi
+if [[ "${SIFT_WITH_PEERS:-0}" == "1" ]]; then
+  packages+=(liggghts time)
 fi
 
 missing=()

@@ -57,7 +57,8 @@ double effective_friction(const core::ScreenDesign& design, const BedParameters&
   // Centred on the reference incline, where most calibration designs sit: the two parameters are then
   // nearly independent (a level-deck friction and a slope trade off against each other along the fit).
   const double reference = std::tan(15.0 * std::numbers::pi / 180.0);
-  return std::max(0.01, bed.friction + bed.friction_per_tan_incline * (std::tan(design.incline_rad) - reference));
+  return std::max(0.01,
+                  bed.friction + bed.friction_per_tan_incline * (std::tan(design.incline_rad) - reference));
 }
 
 AttemptRates thin_bed_attempt_rates(const core::ScreenDesign& design, const BedParameters& bed, double v,
@@ -127,7 +128,8 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
     }
     const double d_mean = left > 0 ? md / left : 0.0;
     const double load = feed.mass_rate_kg_s * left / design.width / v;
-    const AttemptRates free = thin_bed_attempt_rates(design, bed, v, path.impacts_per_s, path.flight_fraction);
+    const AttemptRates free =
+        thin_bed_attempt_rates(design, bed, v, path.impacts_per_s, path.flight_fraction);
     const double crowd = 1.0 / (1.0 + load / bed.crowding_load);
     const double depth_weight = load / (load + bed.crowding_load);
     for (std::size_t i = 0; i < nc; ++i) {

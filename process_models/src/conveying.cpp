@@ -126,7 +126,8 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
       // the plate's surface and flies on. A landing meets the plate at a closing speed.
       if (z <= zp && vzp <= vz) {
         z = zp;
-      } else if (z <= zp) {  // lands: the normal velocity is lost, the slip is cut by at most mu times that impulse
+      } else if (z <= zp) {  // lands: the normal velocity is lost, the slip is cut by at most mu times that
+                             // impulse
         const double jn = vzp - vz;
         const double u = vy - ay_amp * w * cs_next;
         const double cut = std::min(std::abs(u), friction * jn);

@@ -11,12 +11,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <numbers>
 #include <cstdint>
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>

@@ -159,4 +159,3 @@ TEST(JointCalibration, TheTermNeedsAModelWhoseAttemptsAreLandings) {
   const auto r = constant.attempts_per_m(data[0].design, data[0].feed, constant.defaults(), 10);
   for (double x : r) EXPECT_EQ(x, constant.defaults().back());
 }
-

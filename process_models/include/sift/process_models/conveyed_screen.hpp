@@ -34,11 +34,11 @@ namespace sift::process_models {
 
 /// The conveyed bed's eight parameters (in this order after the probability law's).
 struct BedParameters {
-  double friction = 0.25;          // effective friction of the conveying law at a 15 degree incline
-  double attempts_per_impact = 1;  // attempts per deck impact in a thin bed
-  double crowding_load = 10;       // L_c, kg/m2
-  double coarse_exclusion = 1;     // g
-  double sliding_attempts = 1;     // attempts per hole crossed on the plate in a thin bed
+  double friction = 0.25;                  // effective friction of the conveying law at a 15 degree incline
+  double attempts_per_impact = 1;          // attempts per deck impact in a thin bed
+  double crowding_load = 10;               // L_c, kg/m2
+  double coarse_exclusion = 1;             // g
+  double sliding_attempts = 1;             // attempts per hole crossed on the plate in a thin bed
   double friction_per_tan_incline = 0.75;  // the effective friction's rise with tan(incline)
   double approach_per_incline = 0.3;       // a landing's approach angle to the deck normal over the incline
   double size_exclusion = 0.5;             // g_0: the coarse attempt less even in a thin bed

@@ -19,8 +19,8 @@ double normal_throw_number(const core::ScreenDesign& s);
 
 struct ConveyingPath {
   std::vector<double> arrival_time_s;  // when the point mass reaches each requested distance (inf: never)
-  double flight_fraction = 0;  // of the time it spends in the air (0 when never thrown off), over the
-                               // same last whole cycles as impacts_per_s
+  double flight_fraction = 0;          // of the time it spends in the air (0 when never thrown off), over the
+                                       // same last whole cycles as impacts_per_s
   /// Landings per second over the last whole cycles stepped (up to four, so that a flight longer than one
   /// cycle, beyond the normal throw number sqrt(1 + pi^2) = 3.30, lands at its own rate): f for a mass
   /// thrown once a cycle, 0 for one that never leaves the plate.
