@@ -6,7 +6,9 @@ Usage: PYTHONPATH=build/python scripts/operating_terms.py SUMMARY.json...   (pri
 
 Per run, from its summary (`sift attempts --json`, with the bed of docs/physics.md "Bed quantities"):
   - transport: the bed's measured speed (holdup-weighted, `bed.mean_transport_speed_m_s`) against the
-    conveying law's at the default bed friction 0.25 (sift.conveying_speed over the deck from the feed point);
+    conveying law's at one bed friction, 0.25 (sift.conveying_speed over the deck from the feed point), and
+    the friction at which the law gives the DEM's speed (bisection; the law's speed falls as the friction
+    rises where it matters), with the incline's tangent beside it;
   - load: the bed's mean holdup (kg/m2) and the load the model's definition gives from the measured speed,
     q / v (feed per width over speed: the feed end's load, the most the deck carries);
   - attempts: the fines' attempts per metre (the finest class, with its interval) over f / v_measured, the
@@ -31,6 +33,19 @@ def fmt(x, spec):
     return "–" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
 
 
+def matching_friction(vib, incline_deg, v):
+    """The bed friction at which the conveying law's speed is the DEM's v (bisection on [0.01, 1])."""
+    speed = lambda mu: sift.conveying_speed(vib["amplitude_mm"], vib["frequency_hz"], vib["angle_deg"],
+                                            incline_deg, mu, TRAVEL_M)
+    lo, hi = 0.01, 1.0
+    if not v or not (speed(hi) <= v <= speed(lo)):
+        return None
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if speed(mid) > v else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
 def row(path):
     s = json.load(open(path, encoding="utf-8"))
     case = tomllib.loads(s["case_toml"])
@@ -49,17 +64,18 @@ def row(path):
     kappa = fine["attempts_per_m"] * v / vib["frequency_hz"] if fine and v else None
     size = coarse["attempts_per_m"] / fine["attempts_per_m"] if fine else None
     steady = s["steady_window"]["steady_within_5_percent"]
+    mu = matching_friction(vib, deck["incline_deg"], v)
     return (f"| {s['design']}{'' if steady else ' (not steady)'} | {q:.2f} | {throw:.2f} | {deck['incline_deg']:.1f} | "
-            f"{fmt(v, '.3f')} | {law:.3f} | {fmt(sum(holdup) / len(holdup) if holdup else None, '.1f')} | "
+            f"{fmt(v, '.3f')} | {law:.3f} | {fmt(mu, '.3f')} | {math.tan(alpha):.3f} | {fmt(sum(holdup) / len(holdup) if holdup else None, '.1f')} | "
             f"{fmt(q / v if v else None, '.1f')} | {fmt(fine['attempts_per_m'] if fine else None, '.1f')} | "
             f"{fmt(kappa, '.2f')} | {fmt(size, '.2f')} |")
 
 
 def main(paths):
-    print("| run | feed (kg/s per m) | Γ_n | α (°) | bed speed, DEM (m/s) | conveying law (m/s) | "
-          "mean holdup (kg/m²) | q / v (kg/m²) | fines' attempts per m | κ_eff = λ v / f | "
+    print("| run | feed (kg/s per m) | Γ_n | α (°) | bed speed, DEM (m/s) | conveying law at friction 0.25 (m/s) | "
+          "friction giving the DEM's speed | tan α | mean holdup (kg/m²) | q / v (kg/m²) | fines' attempts per m | κ_eff = λ v / f | "
           "coarsest / finest attempts per m |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for p in paths:
         print(row(p))
 

@@ -1,0 +1,169 @@
+#!/usr/bin/env python3
+"""Each operating variable's effect on the screen, from the operating-space study's DEM runs, as a
+screening engineer reads it (docs/study-operating-space.md, "What each variable does").
+
+Usage: scripts/operating_effects.py data/studies/operating-space/summaries/*.json   (prints Markdown)
+
+Per run, from its summary: the cut size d50 and the ecart probable Ep of the partition curve (oversize
+E(d) = 1 - fraction passing, interpolated in ln d between classes as process_models/partition.hpp does),
+both also over the deck's smaller aperture a; and the mechanisms: the bed's speed v and mean holdup L
+(docs/physics.md, "Bed quantities"), the finest class's attempts per metre and the p per attempt of the
+class nearest d/a = 0.86 (3 mm on a 3.5 mm aperture, 4.75 mm on 5.5 mm: interpolated in ln p against
+d/a between the two classes around it).
+
+Effects: a least-squares fit of each quantity (or its logarithm, for the positive ones that span a
+factor) on the five operating variables, each scaled to [0, 1] over the study's range, plus one intercept
+per deck (the design is a Latin hypercube across the decks, so the variables are near-orthogonal). A
+coefficient is the change across the variable's whole range, the others held; its 95 % interval is
+t(0.975, dof) times the ordinary least-squares standard error with the residual variance of the 17-run
+fit (dof = 17 - 9 = 8: the 16 runs of the design and op02_sq5p5). It is a first-order (linear) screening of effects, not a response surface: a
+variable whose effect is not monotone over its range would show a small coefficient.
+
+`--coverage N` also checks the intervals' coverage on N synthetic data sets drawn from each fitted linear
+model with normal errors of its residual sd (the runs' own design matrix): the share of intervals that
+cover the coefficient the data were drawn with, which should be 95 %. It tests the interval's arithmetic
+and its t quantile on this design, not the linearity it assumes.
+"""
+import json
+import math
+import sys
+import tomllib
+
+import numpy as np
+
+# The study's ranges (scripts/operating_design.py): each variable scaled to [0, 1].
+RANGES = {
+    "feed per metre (× 2.31 kg/s/m)": (0.5, 3.0),
+    "normal throw number Γ_n": (1.1, 4.0),
+    "frequency f (Hz)": (15.0, 30.0),
+    "stroke angle β (°)": (30.0, 60.0),
+    "incline α (°)": (5.0, 25.0),
+}
+T975 = {7: 2.365, 6: 2.447, 5: 2.571, 8: 2.306, 9: 2.262, 10: 2.228}
+
+
+def partition_size(d, e, level):
+    for k in range(len(d) - 1):
+        if (e[k] - level) * (e[k + 1] - level) <= 0 and e[k] != e[k + 1]:
+            t = (level - e[k]) / (e[k + 1] - e[k])
+            return math.exp(math.log(d[k]) + t * (math.log(d[k + 1]) - math.log(d[k])))
+    return float("nan")
+
+
+def run(path):
+    s = json.load(open(path, encoding="utf-8"))
+    case = tomllib.loads(s["case_toml"])
+    deck, vib = case["deck"], case["vibration"]
+    alpha, beta = math.radians(deck["incline_deg"]), math.radians(vib["angle_deg"])
+    w = 2 * math.pi * vib["frequency_hz"]
+    a = min(deck["aperture_x_mm"], deck["aperture_y_mm"])
+    cls = s["classes"]
+    d = [c["diameter_mm"] for c in cls]
+    e = [1 - c["percent_passing"] / 100 for c in cls]
+    d25, d50, d75 = (partition_size(d, e, x) for x in (0.25, 0.5, 0.75))
+    # p per attempt at d/a = 0.86, interpolated in ln p
+    r = [(c["diameter_mm"] / a, c["p_per_attempt"]) for c in cls if c.get("p_per_attempt", 0) > 0]
+    p86 = float("nan")
+    for (x0, p0), (x1, p1) in zip(r, r[1:]):
+        if x0 <= 0.86 <= x1:
+            p86 = math.exp(math.log(p0) + (0.86 - x0) / (x1 - x0) * (math.log(p1) - math.log(p0)))
+    bed = s["bed"]
+    holdup = bed["holdup_kg_m2"]
+    return {
+        "name": s["design"],
+        "deck": f"{deck['aperture_x_mm']:g} × {deck['aperture_y_mm']:g}",
+        "x": [
+            case["feed"]["rate_kg_s"] / (deck["width_mm"] * 1e-3) / 2.3077,
+            vib["amplitude_mm"] * 1e-3 * w * w * math.sin(beta) / (9.81 * math.cos(alpha)),
+            vib["frequency_hz"],
+            vib["angle_deg"],
+            deck["incline_deg"],
+        ],
+        "d50_mm": d50,
+        "d50_over_a": d50 / a,
+        "ep_mm": (d75 - d25) / 2,
+        "v": bed["mean_transport_speed_m_s"],
+        "holdup": sum(holdup) / len(holdup),
+        "fines_apm": cls[0]["attempts_per_m"],
+        "p86": p86,
+    }
+
+
+def design_matrix(runs, key, log):
+    decks = sorted({r["deck"] for r in runs})
+    rows, y = [], []
+    for r in runs:
+        v = r[key]
+        if not math.isfinite(v):
+            continue
+        z = [(x - lo) / (hi - lo) for x, (lo, hi) in zip(r["x"], RANGES.values())]
+        rows.append(z + [1.0 if r["deck"] == dk else 0.0 for dk in decks])
+        y.append(math.log(v) if log else v)
+    return np.array(rows), np.array(y)
+
+
+def ols(X, y):
+    beta, *_ = np.linalg.lstsq(X, y, rcond=None)
+    dof = len(y) - X.shape[1]
+    s2 = float(np.sum((y - X @ beta) ** 2) / dof)
+    se = np.sqrt(np.diag(s2 * np.linalg.inv(X.T @ X)))
+    return beta, se, dof, s2
+
+
+def coverage(runs, quantities, n, rng):
+    """Share of the effects' 95 % intervals that cover the truth on n synthetic sets per quantity."""
+    hit = total = 0
+    for _, key, log, _ in quantities:
+        X, y = design_matrix(runs, key, log)
+        beta, _, dof, s2 = ols(X, y)
+        t = T975.get(dof, 2.0)
+        for _ in range(n):
+            b, se, _, _ = ols(X, X @ beta + rng.normal(0.0, math.sqrt(s2), len(y)))
+            for k in range(len(RANGES)):
+                hit += abs(b[k] - beta[k]) <= t * se[k]
+                total += 1
+    return hit, total
+
+
+def effects(runs, key, log):
+    X, y = design_matrix(runs, key, log)
+    beta, se, dof, s2 = ols(X, y)
+    t = T975.get(dof, 2.0)
+    return [(beta[k], t * se[k]) for k in range(len(RANGES))], dof, math.sqrt(s2)
+
+
+def main(args):
+    checks = 0
+    if args[:1] == ["--coverage"]:
+        checks, args = int(args[1]), args[2:]
+    runs = [run(p) for p in args]
+    print("| run | deck (mm) | feed (×) | Γ_n | f (Hz) | β (°) | α (°) | d50 (mm) | d50 / a | Ep (mm) | "
+          "bed speed (m/s) | mean holdup (kg/m²) | fines' attempts per m | p per attempt at d/a 0.86 |")
+    print("|---" * 14 + "|")
+    for r in runs:
+        x = r["x"]
+        print(f"| {r['name']} | {r['deck']} | {x[0]:.2f} | {x[1]:.2f} | {x[2]:.1f} | {x[3]:.0f} | {x[4]:.1f} | "
+              f"{r['d50_mm']:.2f} | {r['d50_over_a']:.3f} | {r['ep_mm']:.3f} | {r['v']:.3f} | "
+              f"{r['holdup']:.1f} | {r['fines_apm']:.1f} | {r['p86']:.4f} |")
+    print()
+    quantities = [("d50 / a", "d50_over_a", False, "{:+.3f} ± {:.3f}"),
+                  ("Ep (mm)", "ep_mm", False, "{:+.3f} ± {:.3f}"),
+                  ("bed speed (ln)", "v", True, "{:+.2f} ± {:.2f}"),
+                  ("mean holdup (ln)", "holdup", True, "{:+.2f} ± {:.2f}"),
+                  ("fines' attempts per m (ln)", "fines_apm", True, "{:+.2f} ± {:.2f}"),
+                  ("p per attempt at d/a 0.86 (ln)", "p86", True, "{:+.2f} ± {:.2f}")]
+    print("| change across the range of | " + " | ".join(q[0] for q in quantities) + " |")
+    print("|---" * (len(quantities) + 1) + "|")
+    table = [effects(runs, q[1], q[2]) for q in quantities]
+    for k, name in enumerate(RANGES):
+        lo, hi = RANGES[name]
+        print(f"| {name} {lo:g}–{hi:g} | " + " | ".join(q[3].format(*t[0][k]) for q, t in zip(quantities, table)) + " |")
+    print("| residual sd (dof) | " + " | ".join(f"{t[2]:.3g} ({t[1]})" for t in table) + " |")
+    if checks:
+        hit, total = coverage(runs, quantities, checks, np.random.default_rng(2026))
+        print(f"\nCoverage of the intervals on {checks} synthetic sets per quantity: {hit} of {total} "
+              f"({100 * hit / total:.1f} %).")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
