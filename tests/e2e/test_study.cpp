@@ -45,7 +45,7 @@ class Study : public sift::testing::SiftDir {
 TEST_F(Study, RunsAnalysesAndItsCsvReproducesTheFits) {
   ASSERT_EQ(sift("study study.toml -o out --progress-every 1"), 0) << text("err.txt");
   for (const char* f :
-       {"study.json", "study.csv", "report.html", "fits/summary.json", "fits/geometric-constant.json",
+       {"study.json", "study.csv", "bed.csv", "report.html", "fits/summary.json", "fits/geometric-constant.json",
         "fits/shape-constant.json", "summaries/tiny-seed7.json", "summaries/tiny-seed8.json",
         "summaries/slot-seed7.json"})
     EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
@@ -57,6 +57,11 @@ TEST_F(Study, RunsAnalysesAndItsCsvReproducesTheFits) {
     EXPECT_TRUE(r["steady_window"].contains("outflow_to_feed"));
     EXPECT_EQ(r["mass_balance_error_kg"].get<double>(), 0.0);
   }
+  // The bed beside the fit input: a header and one row per segment and class of each fitted design.
+  const std::string bed = text("out/bed.csv");
+  EXPECT_EQ(bed.rfind("design,segment,segment_centre_mm,diameter_mm,attempts_per_m,holdup_kg_m2,", 0), 0u);
+  EXPECT_NE(bed.find("\ntiny,1,"), std::string::npos) << bed.substr(0, 400);
+  EXPECT_NE(bed.find("\ntiny-ay7,1,"), std::string::npos) << bed.substr(0, 400);
   const auto summary = json("out/summaries/tiny-seed7.json");
   EXPECT_TRUE(summary["classes"][0].contains("hazard"));
   EXPECT_TRUE(summary["classes"][0].contains("p_dispersion"));

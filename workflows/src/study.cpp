@@ -303,6 +303,47 @@ nlohmann::json seed_spread(const std::vector<std::pair<const core::StudyRun*, co
   return out;
 }
 
+/// The bed per design, segment and class beside study.csv (which is the fit input, in the measured-data
+/// format): what the models' bed terms are compared with (docs/physics.md, "Bed quantities"). One row per
+/// segment and class; the segment's bed columns repeat over its classes, the class's deck-level residence
+/// time over its segments. Designs without a bed (summaries written before the bed quantities) have no rows.
+void write_bed_csv(const std::string& path, const std::vector<calibration::DesignData>& designs,
+                   const std::vector<const core::RunData*>& runs) {
+  auto num = [](double v) {
+    char b[32];
+    if (!std::isfinite(v)) return std::string();
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
+  std::string out =
+      "design,segment,segment_centre_mm,diameter_mm,attempts_per_m,holdup_kg_m2,depth_mm,depth_diameters,"
+      "mean_diameter_mm,mass_flow_kg_s,transport_speed_m_s,mean_residence_time_s\n";
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const core::RunData& r = *runs[k];
+    const core::BedProfile& b = r.bed;
+    const std::size_t segments = b.holdup_kg_m2.size();
+    const double length = r.config.design.length;
+    for (std::size_t s = 0; s < segments; ++s) {
+      const double depth = s < b.depth_m.size() ? b.depth_m[s] : NAN;
+      const double dmean = s < b.mean_diameter_m.size() ? b.mean_diameter_m[s] : NAN;
+      for (std::size_t c = 0; c < r.attempts.size(); ++c) {
+        const auto& a = r.attempts[c];
+        const double apm = c < b.attempts_per_m.size() && s < b.attempts_per_m[c].size() ? b.attempts_per_m[c][s] : NAN;
+        out += designs[k].name + "," + std::to_string(s + 1) + "," +
+               num(1e3 * length * (static_cast<double>(s) + 0.5) / static_cast<double>(segments)) + "," +
+               num(1e3 * a.diameter) + "," + num(apm) + "," + num(b.holdup_kg_m2[s]) + "," + num(1e3 * depth) +
+               "," + num(depth / dmean) + "," + num(1e3 * dmean) + "," +
+               num(s < b.mass_flow_kg_s.size() ? b.mass_flow_kg_s[s] : NAN) + "," +
+               num(s < b.transport_speed_m_s.size() ? b.transport_speed_m_s[s] : NAN) + "," +
+               num(a.mean_residence_time_s) + "\n";
+      }
+    }
+  }
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw core::InputError("bed CSV", path, "a writable path");
+  f << out;
+}
+
 StudyOutcome analyse(const core::Study& st, const StudyOptions& o) {
   const std::string& dir = o.dir;
   const LogSink& sink = o.log;
@@ -355,6 +396,10 @@ StudyOutcome analyse(const core::Study& st, const StudyOptions& o) {
     csv.push_back(std::move(m));
   }
   core::write_measured_csv(dir + "/study.csv", csv);
+  std::vector<const core::RunData*> fitted_runs;
+  for (const auto& [r, d] : runs)
+    if (r->first_seed) fitted_runs.push_back(&d);
+  write_bed_csv(dir + "/bed.csv", fit_data, fitted_runs);
 
   std::vector<std::string> models = st.models;
   // By default every model that DEM passings alone can determine: the bed-* models split p into a
