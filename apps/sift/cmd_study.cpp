@@ -25,8 +25,9 @@ void study(workflows::StudyOptions o) {
   o.ranks.leave = [] { ranks_finalize(); };
   const workflows::StudyOutcome out = workflows::run_study(o);
   if (out.analysed)
-    std::printf("wrote %s/study.json, study.csv, bed.csv, summaries/, fits/, report.html (%zu runs, %zu models)\n",
-                out.dir.c_str(), out.runs, out.models);
+    std::printf(
+        "wrote %s/study.json, study.csv, bed.csv, summaries/, fits/, report.html (%zu runs, %zu models)\n",
+        out.dir.c_str(), out.runs, out.models);
 }
 
 }  // namespace

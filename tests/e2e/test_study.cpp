@@ -45,9 +45,9 @@ class Study : public sift::testing::SiftDir {
 TEST_F(Study, RunsAnalysesAndItsCsvReproducesTheFits) {
   ASSERT_EQ(sift("study study.toml -o out --progress-every 1"), 0) << text("err.txt");
   for (const char* f :
-       {"study.json", "study.csv", "bed.csv", "report.html", "fits/summary.json", "fits/geometric-constant.json",
-        "fits/shape-constant.json", "summaries/tiny-seed7.json", "summaries/tiny-seed8.json",
-        "summaries/slot-seed7.json"})
+       {"study.json", "study.csv", "bed.csv", "report.html", "fits/summary.json",
+        "fits/geometric-constant.json", "fits/shape-constant.json", "summaries/tiny-seed7.json",
+        "summaries/tiny-seed8.json", "summaries/slot-seed7.json"})
     EXPECT_TRUE(fs::exists(dir_ / "out" / f)) << f;
   const auto study = json("out/study.json");
   ASSERT_EQ(study["runs"].size(), 3u);

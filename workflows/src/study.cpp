@@ -328,11 +328,12 @@ void write_bed_csv(const std::string& path, const std::vector<calibration::Desig
       const double dmean = s < b.mean_diameter_m.size() ? b.mean_diameter_m[s] : NAN;
       for (std::size_t c = 0; c < r.attempts.size(); ++c) {
         const auto& a = r.attempts[c];
-        const double apm = c < b.attempts_per_m.size() && s < b.attempts_per_m[c].size() ? b.attempts_per_m[c][s] : NAN;
+        const double apm =
+            c < b.attempts_per_m.size() && s < b.attempts_per_m[c].size() ? b.attempts_per_m[c][s] : NAN;
         out += designs[k].name + "," + std::to_string(s + 1) + "," +
                num(1e3 * length * (static_cast<double>(s) + 0.5) / static_cast<double>(segments)) + "," +
-               num(1e3 * a.diameter) + "," + num(apm) + "," + num(b.holdup_kg_m2[s]) + "," + num(1e3 * depth) +
-               "," + num(depth / dmean) + "," + num(1e3 * dmean) + "," +
+               num(1e3 * a.diameter) + "," + num(apm) + "," + num(b.holdup_kg_m2[s]) + "," +
+               num(1e3 * depth) + "," + num(depth / dmean) + "," + num(1e3 * dmean) + "," +
                num(s < b.mass_flow_kg_s.size() ? b.mass_flow_kg_s[s] : NAN) + "," +
                num(s < b.transport_speed_m_s.size() ? b.transport_speed_m_s[s] : NAN) + "," +
                num(a.mean_residence_time_s) + "\n";
