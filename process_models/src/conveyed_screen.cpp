@@ -21,7 +21,9 @@ std::vector<ParameterDescriptor> bed_parameters() {
        "friction_per_tan_incline sets the transport speed",
        false},
       {"attempts_per_impact", "-", 0.01, 20.0, d.attempts_per_impact,
-       "attempts per deck impact of a particle in a thin bed: attempts per metre = this x f / v", true},
+       "attempts per deck impact of a particle in a thin bed: attempts per metre = this x n / v (n the "
+       "conveying law's impacts per second, f while thrown once a cycle)",
+       true},
       {"crowding_load", "kg/m2", 0.01, 1000.0, d.crowding_load,
        "L_c: bed load (mass per area of deck) at which the attempt rate is halved by crowding", true},
       {"coarse_exclusion", "-", 0.0, 20.0, d.coarse_exclusion,

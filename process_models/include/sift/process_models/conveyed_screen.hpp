@@ -52,10 +52,10 @@ struct BedParameters {
 core::ScreenDesign landing_view(const core::ScreenDesign& design, const BedParameters& bed);
 
 /// The conveying law's effective friction on `design`: friction + friction_per_tan_incline (tan(alpha) -
-/// tan(15 deg)), at least 0.01. A
-/// bed's speed depends far less on the incline than a point mass of one friction does: the DEM's beds
-/// convey as if their friction grew with the incline, about 0.9 tan(alpha) over 5-25 degrees
-/// (docs/study-operating-space.md), as a bed that shears and rolls over itself more on a steeper deck.
+/// tan(15 deg)), at least 0.01. A bed's speed depends far less on the incline than a point mass of one
+/// friction does: the DEM's beds convey as if their friction grew with the incline, 0.77-0.97 tan(alpha)
+/// over 5-25 degrees (docs/study-operating-space.md), as a bed that shears and rolls over itself more on
+/// a steeper deck.
 double effective_friction(const core::ScreenDesign& design, const BedParameters& bed);
 
 /// p per attempt of each kind, per class of the feed.
