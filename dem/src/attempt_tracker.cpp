@@ -5,7 +5,7 @@
 namespace sift::dem {
 
 void AttemptTracker::open(State& s, double time, std::uint64_t id, std::int32_t size_class, const Vec3& x,
-                          const Vec3& v, std::int64_t hole) {
+                          const Vec3& v, std::int64_t hole, core::AttemptKind kind) {
   set_open(s, id, true);
   set_hole(s, id, hole);
   ++s.attempts;
@@ -20,6 +20,7 @@ void AttemptTracker::open(State& s, double time, std::uint64_t id, std::int32_t 
   e.tangential_speed = std::hypot(v.x, v.y);
   e.attempt_number = s.attempts;
   e.outcome = core::AttemptOutcome::kOpen;
+  e.kind = kind;
 }
 
 void AttemptTracker::observe(double time, std::uint64_t id, std::int32_t size_class, const Vec3& x,
@@ -40,7 +41,7 @@ void AttemptTracker::observe(double time, std::uint64_t id, std::int32_t size_cl
   }
   State& s = at(id);
   if (!s.open) {
-    if (lowest <= 0.0) open(s, time, id, size_class, x, v, hole);
+    if (lowest <= 0.0) open(s, time, id, size_class, x, v, hole, core::AttemptKind::kLanding);
     return;
   }
   if (lowest > gap(radius)) {  // separated from the deck: a failed attempt
@@ -53,7 +54,7 @@ void AttemptTracker::observe(double time, std::uint64_t id, std::int32_t size_cl
     // Slid on into the next hole without passing the last: that was one failed attempt, this is another.
     s.current.outcome = core::AttemptOutcome::kFailure;
     done.push_back(s.current);
-    open(s, time, id, size_class, x, v, hole);
+    open(s, time, id, size_class, x, v, hole, core::AttemptKind::kCrossing);
     return;
   }
 }
@@ -63,7 +64,7 @@ std::int32_t AttemptTracker::passed(double time, std::uint64_t id, std::vector<A
   if (!s.open) {
     // Fell through between two observations without being seen at the top plane (only possible with a
     // huge step); count the pass as an attempt of its own.
-    open(s, time, id, 0, {}, {}, -1);
+    open(s, time, id, 0, {}, {}, -1, core::AttemptKind::kLanding);
   }
   s.current.outcome = core::AttemptOutcome::kPass;
   done.push_back(s.current);

@@ -631,10 +631,12 @@ void ScreenSimulation::run_to(double end_time, core::RunFileWriter* out,
 }
 
 namespace {
-// Checkpoint layouts. 3: begins with this tag, then the slab edges of the layout that wrote it (none for
-// an undivided run). 2 (sift before 2026-12-17): the same without the edges. 1 (untagged, before
-// 2026-12-15): its counters carried three clocks that nothing read, and the state ended with the feed
-// positions, never read either. All are still read, so that a run checkpointed by an older build resumes.
+// Checkpoint layouts. 4: as 3, with each open attempt's kind (core::AttemptKind) set. 3: begins with this
+// tag, then the slab edges of the layout that wrote it (none for an undivided run). 2 (sift before
+// 2026-12-17): the same without the edges. 1 (untagged, before 2026-12-15): its counters carried three clocks
+// that nothing read, and the state ended with the feed positions, never read either. All are still read, so
+// that a run checkpointed by an older build resumes.
+constexpr std::array<char, 8> kStateTag4 = {'s', 'i', 'f', 't', 's', 't', '0', '4'};
 constexpr std::array<char, 8> kStateTag3 = {'s', 'i', 'f', 't', 's', 't', '0', '3'};
 constexpr std::array<char, 8> kStateTag2 = {'s', 'i', 'f', 't', 's', 't', '0', '2'};
 struct CountersLayout1 {
@@ -646,7 +648,7 @@ int layout_of(std::span<const std::byte> state) {
   auto is = [&](const std::array<char, 8>& tag) {
     return state.size() >= tag.size() && std::memcmp(state.data(), tag.data(), tag.size()) == 0;
   };
-  return is(kStateTag3) ? 3 : is(kStateTag2) ? 2 : 1;
+  return is(kStateTag4) ? 4 : is(kStateTag3) ? 3 : is(kStateTag2) ? 2 : 1;
 }
 }  // namespace
 
@@ -655,7 +657,7 @@ int layout_of(std::span<const std::byte> state) {
 // comes from the part that owns it), and any layout reads it.
 std::vector<std::byte> ScreenSimulation::save() {
   StateWriter w;
-  w.put(kStateTag3);
+  w.put(kStateTag4);
   w.put_vector(slab_bounds());
   engine_.save(w);       // collective: a rebuild, which may move spheres between parts ...
   hand_over_attempts();  // ... with their attempt states
@@ -709,7 +711,7 @@ void ScreenSimulation::load(std::span<const std::byte> state) {
   const int layout = layout_of(bytes);
   StateReader r(layout >= 2 ? std::span<const std::byte>(bytes).subspan(kStateTag3.size())
                             : std::span<const std::byte>(bytes));
-  if (layout == 3) {
+  if (layout >= 3) {
     // The writer's edges when it had as many parts (the run then continues bit for bit), else even ones.
     const auto saved = r.get_vector<double>();
     if (slabs_)
@@ -733,6 +735,10 @@ void ScreenSimulation::load(std::span<const std::byte> state) {
   if (layout == 1) r.get_vector<double>();  // layout 1's feed positions
   auto states = r.get_vector<AttemptTracker::State>();
   if (!r.done()) throw std::runtime_error("checkpoint: unexpected trailing data");
+  // Before layout 4 the kind's byte was the struct's padding: an attempt open at the checkpoint is of no
+  // known kind (and the run's statistics by kind are then not given, stats: compute_attempt_stats).
+  if (layout < 4)
+    for (auto& st : states) st.current.kind = core::AttemptKind::kUnknown;
   if (slabs_) {
     // Part 0 feeds and keeps the totals of what left; a part tracks the attempts of its own spheres only.
     if (!root()) {

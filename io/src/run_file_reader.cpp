@@ -77,6 +77,7 @@ void check_rows(const std::string& path, std::span<const AttemptEvent> attempts,
     check_int(a.attempt_number, 1, kMaxAttemptsPerParticle, path, kAttempts, i, "attempt_number");
     // An enum value outside the type reads as all bits set (HDF5's conversion): no outcome.
     check_int(static_cast<int>(a.outcome), 0, 2, path, kAttempts, i, "outcome");
+    check_int(static_cast<int>(a.kind), 0, 2, path, kAttempts, i, "kind");
   }
   for (std::size_t i = 0; i < outflow.size(); ++i) {
     const auto& o = outflow[i];

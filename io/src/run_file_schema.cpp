@@ -48,6 +48,14 @@ Handle outcome_enum(hid_t base) {
   return e;
 }
 
+Handle attempt_kind_enum(hid_t base) {
+  Handle e(H5Tenum_create(base));
+  const std::array<std::pair<const char*, std::uint8_t>, 3> values = {
+      {{"landing", 0}, {"crossing", 1}, {"unknown", 2}}};
+  for (const auto& [name, v] : values) H5Tenum_insert(e.get(), name, &v);
+  return e;
+}
+
 Handle outflow_kind_enum(hid_t base) {
   Handle e(H5Tenum_create(base));
   const std::uint8_t under = 0, over = 1;
@@ -58,10 +66,12 @@ Handle outflow_kind_enum(hid_t base) {
 
 }  // namespace
 
-static_assert(sizeof(AttemptOutcome) == 1 && sizeof(OutflowKind) == 1, "enums are stored as uint8");
+static_assert(sizeof(AttemptOutcome) == 1 && sizeof(OutflowKind) == 1 && sizeof(AttemptKind) == 1,
+              "enums are stored as uint8");
 
 TableType attempt_type() {
   Handle mem_e = outcome_enum(H5T_NATIVE_UINT8), file_e = outcome_enum(H5T_STD_U8LE);
+  Handle mem_k = attempt_kind_enum(H5T_NATIVE_UINT8), file_k = attempt_kind_enum(H5T_STD_U8LE);
   using E = AttemptEvent;
   return make_table_type(
       sizeof(E),
@@ -74,7 +84,10 @@ TableType attempt_type() {
        {"normal_speed", offsetof(E, normal_speed), H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, "m/s"},
        {"tangential_speed", offsetof(E, tangential_speed), H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, "m/s"},
        {"attempt_number", offsetof(E, attempt_number), H5T_NATIVE_INT32, H5T_STD_I32LE, "1"},
-       {"outcome", offsetof(E, outcome), mem_e.get(), file_e.get(), "1"}});
+       {"outcome", offsetof(E, outcome), mem_e.get(), file_e.get(), "1"},
+       // Added 2026-12-25: a file written before has no member "kind", and HDF5's compound conversion
+       // leaves the rows' default (kUnknown) in place, so older run files still read.
+       {"kind", offsetof(E, kind), mem_k.get(), file_k.get(), "1"}});
 }
 
 TableType outflow_type() {

@@ -254,6 +254,7 @@ def _case_text(case):
 
 # ---- runs ----------------------------------------------------------------------------------------------
 _ATTEMPT_OUTCOMES = np.array(["failure", "pass", "open"])
+_ATTEMPT_KINDS = np.array(["landing", "crossing", "unknown"])
 _OUTFLOW_KINDS = np.array(["undersize", "oversize"])
 
 
@@ -309,7 +310,10 @@ class Run:
                 "passing_dispersion", "attempts", "passes", "p_per_attempt", "p_per_attempt_ci_low",
                 "p_per_attempt_ci_high", "p_dispersion", "life_table_particles", "constant_hazard_p_value",
                 "mean_attempts_to_pass", "geometric_law_p_value", "attempts_per_m", "attempts_per_m_ci_low",
-                "attempts_per_m_ci_high", "mean_residence_time_s"]
+                "attempts_per_m_ci_high", "mean_residence_time_s", "landings", "p_landing", "p_landing_ci_low",
+                "p_landing_ci_high", "landings_per_m", "landings_per_m_ci_low", "landings_per_m_ci_high",
+                "crossings", "p_crossing", "p_crossing_ci_low", "p_crossing_ci_high", "crossings_per_m",
+                "crossings_per_m_ci_low", "crossings_per_m_ci_high"]
 
     def __init__(self, path, document, summary=False):
         self.path = path
@@ -368,6 +372,7 @@ class Run:
         df = pd.DataFrame(self.events(table))
         if table == "attempts":
             df["outcome"] = pd.Categorical(_ATTEMPT_OUTCOMES[df["outcome"].to_numpy()], categories=_ATTEMPT_OUTCOMES)
+            df["kind"] = pd.Categorical(_ATTEMPT_KINDS[df["kind"].to_numpy()], categories=_ATTEMPT_KINDS)
         if table == "outflow":
             df["kind"] = pd.Categorical(_OUTFLOW_KINDS[df["kind"].to_numpy()], categories=_OUTFLOW_KINDS)
         return df

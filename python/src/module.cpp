@@ -150,6 +150,7 @@ py::dict read_events(const std::string& path, const std::string& table) {
     d["attempt_number"] = column(rows, [](const core::AttemptEvent& e) { return e.attempt_number; });
     d["outcome"] =
         column(rows, [](const core::AttemptEvent& e) { return static_cast<std::uint8_t>(e.outcome); });
+    d["kind"] = column(rows, [](const core::AttemptEvent& e) { return static_cast<std::uint8_t>(e.kind); });
   } else if (table == "outflow") {
     const auto rows = core::read_outflow_events(path);
     d["time_s"] = column(rows, [](const core::OutflowEvent& e) { return e.time_s; });

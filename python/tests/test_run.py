@@ -48,6 +48,15 @@ def test_event_tables_agree_with_the_summary(tiny_run):
     assert isinstance(frame, pd.DataFrame) and len(frame) == len(attempts)
     assert set(frame["outcome"].cat.categories) == {"failure", "pass", "open"}
     assert (run.outflow["kind"] == "undersize").sum() == sum(s["undersize_count"] for s in summary)
+    # every attempt is a landing or a crossing, and the summary's counts by kind are the table's
+    assert set(frame["kind"].unique()) <= {"landing", "crossing"}
+    steady = run.json["steady_from_s"]
+    closed = attempts[(attempts["outcome"] != 2) & (attempts["time_s"] >= steady)]
+    for k, c in enumerate(run.json["classes"]):
+        mine = closed[closed["size_class"] == k]
+        assert c["landings"] == np.count_nonzero(mine["kind"] == 0)
+        assert c["crossings"] == np.count_nonzero(mine["kind"] == 1)
+        assert c["landings"] + c["crossings"] == c["attempts"]
 
 
 def test_errors(tmp_path):

@@ -275,12 +275,35 @@ std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> dia
     ++w.h.attempts;
     w.h.passed = w.h.passed || pass;
   }
+  // The same by kind: the window's attempts of each kind per particle (for each kind's p), and each
+  // particle's whole history of each kind (for each kind's attempts per metre). A kind is only known when
+  // every row carries one.
+  const bool kinds_known =
+      !attempts.empty() && std::none_of(attempts.begin(), attempts.end(), [](const AttemptEvent& a) {
+        return a.kind != AttemptKind::kLanding && a.kind != AttemptKind::kCrossing;
+      });
+  std::array<std::unordered_map<std::uint64_t, Tagged>, 2> window_kind;
+  std::unordered_map<std::uint64_t, std::array<std::int32_t, 2>> kind_count;
+  if (kinds_known) {
+    for (const auto& a : attempts) {
+      if (a.outcome == AttemptOutcome::kOpen) continue;
+      const std::size_t k = a.kind == AttemptKind::kCrossing ? 1 : 0;
+      ++kind_count[a.particle][k];
+      if (a.time_s < steady_from_s) continue;
+      const std::size_t c = static_cast<std::size_t>(a.size_class);  // checked above
+      auto& w = window_kind[k].try_emplace(a.particle, Tagged{c, {}}).first->second;
+      ++w.h.attempts;
+      w.h.passed = w.h.passed || a.outcome == AttemptOutcome::kPass;
+    }
+  }
   auto by_class = [nc](const std::unordered_map<std::uint64_t, Tagged>& m) {
     std::vector<std::vector<AttemptHistory>> v(nc);
     for (const auto& [id, t] : m) v[t.cls].push_back(t.h);
     return v;
   };
   const auto window_histories = by_class(window), cohort_histories = by_class(cohort);
+  const std::array<std::vector<std::vector<AttemptHistory>>, 2> kind_histories = {by_class(window_kind[0]),
+                                                                                  by_class(window_kind[1])};
 
   // Where each particle was released, for the deck length it travelled before it left.
   std::unordered_map<std::uint64_t, double> fed_y;
@@ -293,6 +316,8 @@ std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> dia
   std::vector<double> attempts_left(nc, 0), travel(nc, 0), residence(nc, 0), sum_k(nc, 0);
   // Per particle that left, its attempts and the deck it travelled: the clusters of attempts per metre.
   std::vector<std::vector<double>> particle_attempts(nc), particle_travel(nc);
+  std::array<std::vector<std::vector<double>>, 2> particle_kind_attempts{
+      std::vector<std::vector<double>>(nc), std::vector<std::vector<double>>(nc)};
   std::vector<std::int64_t> left(nc, 0), passed(nc, 0);
   for (const auto& o : outflow) {
     const std::size_t c = class_index(o.size_class, nc, "events/outflow");
@@ -304,6 +329,11 @@ std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> dia
       travel[c] += o.y - it->second;
       particle_attempts[c].push_back(o.attempts);
       particle_travel[c].push_back(o.y - it->second);
+      if (kinds_known) {
+        const auto kc = kind_count.find(o.particle);
+        for (std::size_t k = 0; k < 2; ++k)
+          particle_kind_attempts[k][c].push_back(kc == kind_count.end() ? 0.0 : kc->second[k]);
+      }
     }
     if (o.kind == OutflowKind::kUndersize) {
       if (o.attempts < 1 || o.attempts > kMaxAttemptsPerParticle)
@@ -339,6 +369,21 @@ std::vector<AttemptClassStats> compute_attempt_stats(std::span<const double> dia
     s.attempts_per_m_ci_low = apm.low;
     s.attempts_per_m_ci_high = apm.high;
     s.mean_residence_time_s = left[c] > 0 ? residence[c] / static_cast<double>(left[c]) : kNaN;
+    if (!kinds_known) continue;
+    for (std::size_t k = 0; k < 2; ++k) {
+      AttemptKindStats& ks = k == 0 ? s.landing : s.crossing;
+      const ClusteredRate kr = clustered_rate(kind_histories[k][c]);
+      ks.attempts = kr.attempts;
+      ks.passes = kr.passes;
+      ks.p = kr.estimate;
+      ks.p_ci_low = kr.attempts > 0 ? kr.ci_low : kNaN;
+      ks.p_ci_high = kr.attempts > 0 ? kr.ci_high : kNaN;
+      const RatioOfSums per_m = ratio_of_sums(particle_kind_attempts[k][c], particle_travel[c]);
+      const Interval pm = log_ratio_interval(per_m);
+      ks.per_m = per_m.estimate;
+      ks.per_m_ci_low = pm.low;
+      ks.per_m_ci_high = pm.high;
+    }
   }
   return out;
 }

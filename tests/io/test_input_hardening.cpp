@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -155,6 +156,7 @@ class RunFileInput : public ::testing::Test {
       a.normal_speed = 0.1;
       a.attempt_number = 1;
       a.outcome = cls < 2 ? AttemptOutcome::kPass : AttemptOutcome::kFailure;
+      a.kind = AttemptKind::kLanding;
       att.push_back(a);
       OutflowEvent o;
       o.time_s = t0 + 0.02;
@@ -178,6 +180,41 @@ class RunFileInput : public ::testing::Test {
     w.append(std::span<const OutflowEvent>(out));
     w.write_summary(sum);
     w.finish();
+  }
+
+  // The attempts table rewritten as sift wrote it before 2026-12-25: the same members but "kind".
+  void strip_attempt_kind() {
+    const std::vector<AttemptEvent> rows = read_attempt_events(path_);
+    const hid_t f = H5Fopen(path_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Ldelete(f, "/events/attempts", H5P_DEFAULT), 0);
+    const hid_t outcome = H5Tenum_create(H5T_NATIVE_UINT8);
+    const std::uint8_t values[3] = {0, 1, 2};
+    H5Tenum_insert(outcome, "failure", &values[0]);
+    H5Tenum_insert(outcome, "pass", &values[1]);
+    H5Tenum_insert(outcome, "open", &values[2]);
+    using E = AttemptEvent;
+    const hid_t t = H5Tcreate(H5T_COMPOUND, sizeof(E));
+    H5Tinsert(t, "time_s", offsetof(E, time_s), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "particle", offsetof(E, particle), H5T_NATIVE_UINT64);
+    H5Tinsert(t, "size_class", offsetof(E, size_class), H5T_NATIVE_INT32);
+    H5Tinsert(t, "x", offsetof(E, x), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "y", offsetof(E, y), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "z", offsetof(E, z), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "normal_speed", offsetof(E, normal_speed), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "tangential_speed", offsetof(E, tangential_speed), H5T_NATIVE_DOUBLE);
+    H5Tinsert(t, "attempt_number", offsetof(E, attempt_number), H5T_NATIVE_INT32);
+    H5Tinsert(t, "outcome", offsetof(E, outcome), outcome);
+    const hsize_t n = rows.size();
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t d = H5Dcreate2(f, "/events/attempts", t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(d, 0);
+    ASSERT_GE(H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), 0);
+    H5Dclose(d);
+    H5Sclose(space);
+    H5Tclose(t);
+    H5Tclose(outcome);
+    H5Fclose(f);
   }
 
   // Member `column` of row `row` of table `table` set to `value` (T: double, int32 or int64).
@@ -236,6 +273,30 @@ TEST_F(RunFileInput, TheUnchangedFileReads) {
   const RunData r = read_run(path_);
   EXPECT_EQ(r.passing.classes.size(), 3u);
   EXPECT_EQ(r.mass_balance_error_kg, 0.0);
+}
+
+TEST_F(RunFileInput, AttemptKindsReadBackAndAnOlderFileReadsThemAsUnknown) {
+  // write_run()'s attempts are all landings: the landing statistics are the class's own.
+  const RunData r = read_run(path_);
+  ASSERT_EQ(r.attempts.size(), 3u);
+  const AttemptClassStats& a = r.attempts[0];
+  ASSERT_GT(a.attempts, 0);
+  EXPECT_EQ(a.landing.attempts, a.attempts);
+  EXPECT_EQ(a.landing.passes, a.passes);
+  EXPECT_EQ(a.crossing.attempts, 0);
+  EXPECT_EQ(a.landing.p, a.p_single_attempt);
+  EXPECT_EQ(a.landing.per_m, a.attempts_per_m);
+  EXPECT_EQ(a.crossing.per_m, 0.0);
+  // A file written before the kinds were recorded still reads, with no kind: no statistics by kind, the
+  // class's own unchanged.
+  strip_attempt_kind();
+  for (const AttemptEvent& e : read_attempt_events(path_)) EXPECT_EQ(e.kind, AttemptKind::kUnknown);
+  const RunData old = read_run(path_);
+  EXPECT_EQ(old.attempts[0].attempts, a.attempts);
+  EXPECT_EQ(old.attempts[0].p_single_attempt, a.p_single_attempt);
+  EXPECT_EQ(old.attempts[0].landing.attempts, 0);
+  EXPECT_TRUE(std::isnan(old.attempts[0].landing.p));
+  EXPECT_TRUE(std::isnan(old.attempts[0].crossing.per_m));
 }
 
 TEST_F(RunFileInput, ANaNOutflowPositionIsNamed) {

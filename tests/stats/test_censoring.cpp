@@ -5,6 +5,7 @@
 // replaced (attempts at passage alone) must not, which keeps the regression visible.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -271,4 +272,77 @@ TEST(AttemptsPerMetreInterval, CoversTheRateWithParticlesThatDiffer) {
   EXPECT_GE(covered, 181);
   EXPECT_LE(covered, 199);
   EXPECT_LT(covered_poisson, 175) << "the frailty makes the Poisson interval too narrow";
+}
+
+// Landings and crossings (docs/physics.md, "Landings and crossings"): each particle travels along the deck
+// and attempts as a Poisson process in distance, each attempt a landing or a crossing, and passes at an
+// attempt with that kind's probability (then stops), or leaves at the end of its travel. Rates differ
+// from particle to particle (a frailty f of 0.4 or 1.6). Each kind's p and attempts per metre, and their
+// intervals, use the estimators of the class's own (clustered by particle), and must cover the truth
+// about 95 % of the time. The truth of a rate per metre is what the ratio of sums estimates: the frail
+// pass sooner and travel less, so it is the travel-weighted mean rate, sum_f f T(f) / sum_f T(f) times the
+// kind's rate, with T(f) the mean travel at frailty f: a passing hazard h = f (sum of kind rate x p) per
+// metre, the travel min(Exp(h), L) with L uniform on [0.1, 0.6] m, whose mean is
+// (1 - (exp(-0.1 h) - exp(-0.6 h)) / (0.5 h)) / h.
+TEST(AttemptKindIntervals, CoverEachKindsRateAndProbability) {
+  constexpr double kLandingsPerM = 25.0, kCrossingsPerM = 15.0, kPLanding = 0.04, kPCrossing = 0.10;
+  constexpr int kSets = 200, kParticles = 150;
+  auto mean_travel = [&](double f) {
+    const double h = f * (kLandingsPerM * kPLanding + kCrossingsPerM * kPCrossing);
+    return (1.0 - (std::exp(-0.1 * h) - std::exp(-0.6 * h)) / (0.5 * h)) / h;
+  };
+  const double weighted =
+      (0.4 * mean_travel(0.4) + 1.6 * mean_travel(1.6)) / (mean_travel(0.4) + mean_travel(1.6));
+  std::mt19937_64 rng(47);
+  std::array<int, 4> covered{};  // p landing, p crossing, landings per m, crossings per m
+  for (int set = 0; set < kSets; ++set) {
+    std::vector<FeedEvent> feed;
+    std::vector<AttemptEvent> att;
+    std::vector<OutflowEvent> out;
+    for (int i = 0; i < kParticles; ++i) {
+      const auto id = static_cast<std::uint64_t>(i);
+      const double length = 0.1 + 0.5 * uniform01(rng);
+      const double frailty = uniform01(rng) < 0.5 ? 0.4 : 1.6;
+      const double rate = (kLandingsPerM + kCrossingsPerM) * frailty;
+      feed.push_back({0.01 * i, id, 0, 0.0, 1e-6});
+      double y = 0;
+      int n = 0;
+      bool passed = false;
+      while (!passed) {
+        const double step = -std::log(1.0 - uniform01(rng)) / rate;
+        if (y + step > length) break;
+        y += step;
+        AttemptEvent a;
+        a.time_s = 0.01 * i + y;
+        a.particle = id;
+        a.y = y;
+        a.attempt_number = ++n;
+        const bool crossing = uniform01(rng) < kCrossingsPerM / (kLandingsPerM + kCrossingsPerM);
+        a.kind = crossing ? AttemptKind::kCrossing : AttemptKind::kLanding;
+        passed = uniform01(rng) < (crossing ? kPCrossing : kPLanding);
+        a.outcome = passed ? AttemptOutcome::kPass : AttemptOutcome::kFailure;
+        att.push_back(a);
+      }
+      const double at = passed ? y : length;
+      out.push_back({0.01 * i + at + 1e-3, id, 0, at, 1e-6, 0.01 * i, n,
+                     passed ? OutflowKind::kUndersize : OutflowKind::kOversize});
+    }
+    const auto s = compute_attempt_stats(std::vector<double>{1e-3}, att, out, feed, 0.0).at(0);
+    ASSERT_EQ(s.landing.attempts + s.crossing.attempts, s.attempts);
+    ASSERT_EQ(s.landing.passes + s.crossing.passes, s.passes);
+    // Per metre the kinds add up to the class's rate: the same travel under both.
+    ASSERT_NEAR(s.landing.per_m + s.crossing.per_m, s.attempts_per_m, 1e-9 * s.attempts_per_m);
+    auto in = [](double lo, double v, double hi) { return lo <= v && v <= hi; };
+    covered[0] += in(s.landing.p_ci_low, kPLanding, s.landing.p_ci_high);
+    covered[1] += in(s.crossing.p_ci_low, kPCrossing, s.crossing.p_ci_high);
+    covered[2] += in(s.landing.per_m_ci_low, kLandingsPerM * weighted, s.landing.per_m_ci_high);
+    covered[3] += in(s.crossing.per_m_ci_low, kCrossingsPerM * weighted, s.crossing.per_m_ci_high);
+  }
+  std::printf("  by kind, of %d: p landing %d, p crossing %d, landings/m %d, crossings/m %d\n", kSets,
+              covered[0], covered[1], covered[2], covered[3]);
+  // 95 % of 200 is 190 with a binomial sd of 3.1: 181 is 3 sd below it, 199 above it.
+  for (int c : covered) {
+    EXPECT_GE(c, 181);
+    EXPECT_LE(c, 199);
+  }
 }

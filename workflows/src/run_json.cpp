@@ -111,6 +111,22 @@ nlohmann::json run_json(const core::RunData& r) {
         {"attempts_per_m_ci_low", number(a.attempts_per_m_ci_low)},
         {"attempts_per_m_ci_high", number(a.attempts_per_m_ci_high)},
         {"mean_residence_time_s", number(a.mean_residence_time_s)},
+        {"landings", a.landing.attempts},
+        {"landing_passes", a.landing.passes},
+        {"p_landing", number(a.landing.p)},
+        {"p_landing_ci_low", number(a.landing.p_ci_low)},
+        {"p_landing_ci_high", number(a.landing.p_ci_high)},
+        {"landings_per_m", number(a.landing.per_m)},
+        {"landings_per_m_ci_low", number(a.landing.per_m_ci_low)},
+        {"landings_per_m_ci_high", number(a.landing.per_m_ci_high)},
+        {"crossings", a.crossing.attempts},
+        {"crossing_passes", a.crossing.passes},
+        {"p_crossing", number(a.crossing.p)},
+        {"p_crossing_ci_low", number(a.crossing.p_ci_low)},
+        {"p_crossing_ci_high", number(a.crossing.p_ci_high)},
+        {"crossings_per_m", number(a.crossing.per_m)},
+        {"crossings_per_m_ci_low", number(a.crossing.per_m_ci_low)},
+        {"crossings_per_m_ci_high", number(a.crossing.per_m_ci_high)},
         {"along_deck_fraction", along},
         {"attempts_per_m_by_segment",
          k < r.bed.attempts_per_m.size() ? numbers(r.bed.attempts_per_m[k]) : nlohmann::json::array()},
@@ -159,6 +175,10 @@ double real(const nlohmann::json& j, const char* key) {
   if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
   if (!v.is_number()) throw core::InputError(std::string("summary.") + key, v.dump(), "a number or null");
   return v.get<double>();
+}
+
+double real(const nlohmann::json& j, const std::string& key) {
+  return real(j, key.c_str());
 }
 
 std::vector<double> reals(const nlohmann::json& j, const char* key, double scale = 1.0) {
@@ -249,6 +269,18 @@ core::RunData run_from_json(const nlohmann::json& j, const std::string& origin) 
       if (c.contains("attempts_per_m_ci_low")) a.attempts_per_m_ci_low = real(c, "attempts_per_m_ci_low");
       if (c.contains("attempts_per_m_ci_high")) a.attempts_per_m_ci_high = real(c, "attempts_per_m_ci_high");
       a.mean_residence_time_s = real(c, "mean_residence_time_s");
+      // Absent from summaries written before landings and crossings were told apart: NaN, counts 0.
+      for (auto [ks, name] : {std::pair{&a.landing, std::string("landing")}, {&a.crossing, "crossing"}}) {
+        if (!c.contains(name + "s")) continue;
+        ks->attempts = c.at(name + "s").get<std::int64_t>();
+        ks->passes = c.at(name + "_passes").get<std::int64_t>();
+        ks->p = real(c, "p_" + name);
+        ks->p_ci_low = real(c, "p_" + name + "_ci_low");
+        ks->p_ci_high = real(c, "p_" + name + "_ci_high");
+        ks->per_m = real(c, name + "s_per_m");
+        ks->per_m_ci_low = real(c, name + "s_per_m_ci_low");
+        ks->per_m_ci_high = real(c, name + "s_per_m_ci_high");
+      }
       r.attempts.push_back(std::move(a));
     }
     r.bed = bed_from_json(j);

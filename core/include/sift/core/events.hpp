@@ -12,6 +12,10 @@ enum class AttemptOutcome : std::uint8_t {
   kOpen = 2 /* still in progress at the end */
 };
 enum class OutflowKind : std::uint8_t { kUndersize = 0, kOversize = 1 };
+/// How an attempt began (docs/physics.md, "Attempts and outflow"): the particle's lowest point reached the
+/// deck's top plane from above (a landing), or it reached the column of a new hole while still on the deck
+/// (a crossing: sliding or rolling on). kUnknown: a run file written before the two were told apart.
+enum class AttemptKind : std::uint8_t { kLanding = 0, kCrossing = 1, kUnknown = 2 };
 
 /// One approach of a particle to the deck (docs/physics.md, "Attempts and outflow"): begins when its lowest
 /// point reaches the deck's top plane, ends when it passes or separates by more than a small gap.
@@ -24,6 +28,7 @@ struct AttemptEvent {
   double tangential_speed = 0;      // speed in the deck plane, deck frame, m/s
   std::int32_t attempt_number = 0;  // 1 for a particle's first attempt
   AttemptOutcome outcome = AttemptOutcome::kFailure;
+  AttemptKind kind = AttemptKind::kUnknown;
 };
 
 /// A particle that left the system: through an aperture (undersize) or over the discharge end (oversize).

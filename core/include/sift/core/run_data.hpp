@@ -19,6 +19,22 @@ struct ClassSummary {
   double fed_mass_kg = 0, undersize_mass_kg = 0, oversize_mass_kg = 0, on_deck_mass_kg = 0;
 };
 
+/// The attempts of one kind (AttemptKind: landings or crossings) of one size class, over the steady window
+/// (docs/physics.md, "Landings and crossings"). NaN throughout when the run file does not tell the kinds
+/// apart (written before 2026-12-25).
+struct AttemptKindStats {
+  std::int64_t attempts = 0, passes = 0;  // closed attempts of this kind begun in the steady window
+  // passes / attempts, with its 95 % interval clustered by particle (core::clustered_rate)
+  double p = std::numeric_limits<double>::quiet_NaN();
+  double p_ci_low = std::numeric_limits<double>::quiet_NaN(),
+         p_ci_high = std::numeric_limits<double>::quiet_NaN();
+  // attempts of this kind per particle per metre of deck travelled, over the particles that left in the
+  // window (as AttemptClassStats::attempts_per_m), with its 95 % interval (log scale, clustered by particle)
+  double per_m = std::numeric_limits<double>::quiet_NaN();
+  double per_m_ci_low = std::numeric_limits<double>::quiet_NaN();
+  double per_m_ci_high = std::numeric_limits<double>::quiet_NaN();
+};
+
 /// Statistics of one size class computed from the events of a run (docs/physics.md).
 struct AttemptClassStats {
   double diameter = 0;        // m
@@ -45,6 +61,7 @@ struct AttemptClassStats {
   double attempts_per_m_ci_low = std::numeric_limits<double>::quiet_NaN();
   double attempts_per_m_ci_high = std::numeric_limits<double>::quiet_NaN();
   double mean_residence_time_s = 0;
+  AttemptKindStats landing, crossing;  // the attempts split by how they began
 };
 
 /// The bed on the deck over the steady window, per deck segment (run.segments equal segments of the deck

@@ -3,7 +3,8 @@
 // the deck. It begins when the particle's lowest point reaches the deck's top plane (deck frame) and ends
 // when the particle passes (success) or rises more than a small gap above the top plane (failure). A particle
 // that stays on the deck and slides makes one attempt per hole it crosses: entering the column of a new hole
-// while still in contact closes the attempt as a failure and opens the next.
+// while still in contact closes the attempt as a failure and opens the next. Each attempt records which of
+// the two began it (core::AttemptKind): a landing or a crossing.
 //
 // The same tracker serves the full screen simulation and the single-particle passage probe, so both
 // count attempts the same way. State is per particle id (ids are dense, from 0).
@@ -93,7 +94,7 @@ class AttemptTracker {
     hole_[id] = hole;
   }
   void open(State& s, double time, std::uint64_t id, std::int32_t size_class, const Vec3& x, const Vec3& v,
-            std::int64_t hole);
+            std::int64_t hole, core::AttemptKind kind);
   double gap_fraction_;
   std::vector<State> state_;
   // Dense copies of state_[id].open and .hole: the tests most observations end at, without touching
