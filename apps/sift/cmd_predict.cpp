@@ -112,17 +112,22 @@ struct FitContext {
   calibration::Discrepancy discrepancy;  // unavailable: no total band
 };
 
+/// `with_bands` false: the point prediction and its domain only, for outputs that show no band (the text
+/// and CSV sweeps), which then cost one model evaluation a design instead of 2k + 1.
 Prediction predict(const process_models::ModelEntry& m, const std::vector<double>& theta,
-                   const FitContext& fc, const core::Case& c, const core::ScreenDesign& design) {
+                   const FitContext& fc, const core::Case& c, const core::ScreenDesign& design,
+                   bool with_bands = true) {
   const auto& domain = fc.domain;
   Prediction p;
-  p.bands = calibration::predict_with_bands(m, theta, fc.cov, design, c.feed, c.run.segments);
+  static const calibration::ParameterCovariance kNoCovariance;
+  p.bands = calibration::predict_with_bands(m, theta, with_bands ? fc.cov : kNoCovariance, design, c.feed,
+                                            c.run.segments);
   p.passing = p.bands.prediction;
   const auto d = c.feed.diameters();
   const auto e = p.passing.partition_to_oversize();
   p.summary = process_models::summarize_partition(d, e);
   if (!domain.empty()) p.domain = calibration::check_domain(domain, m, theta, design, c.feed, c.run.segments);
-  if (p.domain && fc.discrepancy.available())
+  if (with_bands && p.domain && fc.discrepancy.available())
     p.total = calibration::total_bands(p.bands, fc.discrepancy, p.domain->distance_spans);
   if (p.total) p.discrepancy = &fc.discrepancy;
   return p;
@@ -378,7 +383,7 @@ void run_predict(const PredictOptions& o) {
     for (double v : sweep.values) {
       sweep.key->set_design(d, v);
       d.name = named.name + "@" + std::string(sweep.key->key) + "=" + fmt(v, "%.10g");
-      const auto p = predict(model, theta, fc, c, d);
+      const auto p = predict(model, theta, fc, c, d, false);
       rows.push_back(core::measured_from_prediction(p.passing, c.feed, o.csv_fed));
       notes.push_back(domain_note(d.name, p));
     }
@@ -411,7 +416,7 @@ void run_predict(const PredictOptions& o) {
   core::ScreenDesign d = c.design;
   for (double v : sweep.values) {
     sweep.key->set_design(d, v);
-    const auto p = predict(model, theta, fc, c, d);
+    const auto p = predict(model, theta, fc, c, d, false);  // the table shows no band
     std::printf("%14s %9s %9s %12s", fmt(v, "%.6g").c_str(), fmt(to_mm(p.summary.d50)).c_str(),
                 fmt(to_mm(p.summary.ep)).c_str(), fmt(p.summary.imperfection).c_str());
     for (const auto& cl : p.passing.classes)
