@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "sift/core/errors.hpp"
 
 namespace sift::calibration {
 namespace {
 
+using process_models::AttemptKindPrediction;
 using process_models::ModelEntry;
 
 /// Standard deviation of a binomial proportion with expected value mu out of n trials. The proportion
@@ -36,7 +38,23 @@ double model_binomial_sigma(double mu, double n, double dispersion) {
 
 constexpr double kZ95 = 1.959963984540054;  // the DEM intervals' two-sided 95 % quantile
 
-enum class Kind { kOverall, kSegment, kAttempt, kProbe, kAttemptRate };
+enum class Kind {
+  kOverall,
+  kSegment,
+  kAttempt,
+  kProbe,
+  kAttemptRate,
+  kLandingP,
+  kCrossingP,
+  kLandingRate,
+  kCrossingRate
+};
+
+/// Whether an observation's weight is binomial (and so recomputed at the model's proportion), rather than
+/// the DEM interval's own.
+bool binomial(Kind k) {
+  return k == Kind::kOverall || k == Kind::kSegment || k == Kind::kAttempt || k == Kind::kProbe;
+}
 
 struct Observation {
   std::size_t design;
@@ -104,6 +122,24 @@ struct Problem {
           obs.push_back({j, Kind::kAttemptRate, feed_index(dd, a.diameter), 0, std::log(a.rate), 0, 1,
                          std::log(a.ci_high / a.ci_low) / (2 * kZ95)});
       }
+      // Each kind's p on its own scale with the interval's half-width over z as its sigma (the interval
+      // is clustered by particle, so it carries the dispersion), each kind's rate as attempts per metre.
+      if (terms.attempt_kinds) {
+        for (const auto& a : dd.attempt_kinds) {
+          const std::size_t i = feed_index(dd, a.diameter);
+          auto p_obs = [&](Kind kind, const Estimate& e) {
+            obs.push_back({j, kind, i, 0, e.value, 0, 1, (e.ci_high - e.ci_low) / (2 * kZ95)});
+          };
+          auto rate_obs = [&](Kind kind, const Estimate& e) {
+            obs.push_back(
+                {j, kind, i, 0, std::log(e.value), 0, 1, std::log(e.ci_high / e.ci_low) / (2 * kZ95)});
+          };
+          if (a.has_p_landing) p_obs(Kind::kLandingP, a.p_landing);
+          if (a.has_p_crossing) p_obs(Kind::kCrossingP, a.p_crossing);
+          if (a.has_landings_per_m) rate_obs(Kind::kLandingRate, a.landings_per_m);
+          if (a.has_crossings_per_m) rate_obs(Kind::kCrossingRate, a.crossings_per_m);
+        }
+      }
     }
   }
 
@@ -119,6 +155,7 @@ struct Problem {
       const auto pred = dd.observed.classes.empty() ? core::PassingResult{}
                                                     : model.predict(dd.design, dd.feed, theta, dd.segments);
       std::vector<double> rates;  // the model's attempts per metre, when an observation asks for them
+      std::optional<AttemptKindPrediction> kinds;  // and its attempts by kind
       for (; next < obs.size() && obs[next].design == j; ++next) {
         const auto& o = obs[next];
         switch (o.kind) {
@@ -138,6 +175,27 @@ struct Problem {
             if (rates.empty()) rates = model.attempts_per_m(dd.design, dd.feed, theta, dd.segments);
             v[next] = std::log(std::max(rates[o.cls], 1e-300));
             break;
+          case Kind::kLandingP:
+          case Kind::kCrossingP:
+          case Kind::kLandingRate:
+          case Kind::kCrossingRate: {
+            if (!kinds) kinds = model.attempt_kinds(dd.design, dd.feed, theta, dd.segments);
+            switch (o.kind) {
+              case Kind::kLandingP:
+                v[next] = kinds->p_landing[o.cls];
+                break;
+              case Kind::kCrossingP:
+                v[next] = kinds->p_crossing[o.cls];
+                break;
+              case Kind::kLandingRate:
+                v[next] = std::log(std::max(kinds->landings_per_m[o.cls], 1e-300));
+                break;
+              default:
+                v[next] = std::log(std::max(kinds->crossings_per_m[o.cls], 1e-300));
+                break;
+            }
+            break;
+          }
         }
       }
     }
@@ -156,7 +214,7 @@ struct Problem {
     std::vector<double> v;
     model_values(theta, v);
     for (std::size_t i = 0; i < obs.size(); ++i)
-      if (obs[i].kind != Kind::kAttemptRate)
+      if (binomial(obs[i].kind))
         obs[i].sigma = model_binomial_sigma(std::clamp(v[i], 0.0, 1.0), obs[i].trials, obs[i].dispersion);
   }
 };
@@ -224,10 +282,13 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
     throw core::InputError(
         "--attempts-per-m", model.name,
         "a model whose attempts are the DEM's landings (shape-conveyed, the -constant models)");
+  if (options.terms.attempt_kinds && !model.attempt_kinds)
+    throw core::InputError("--attempt-kinds", model.name,
+                           "a model that tells landings from crossings (shape-conveyed)");
   if (!options.terms.overall && !options.terms.along_deck && !options.terms.p_attempt &&
-      !options.terms.attempts_per_m)
+      !options.terms.attempts_per_m && !options.terms.attempt_kinds)
     throw core::InputError("fit terms", "(none)",
-                           "at least one of overall, along-deck, p-attempt, attempts-per-m");
+                           "at least one of overall, along-deck, p-attempt, attempts-per-m, attempt-kinds");
   std::vector<const DesignData*> all;
   for (const auto& d : data) all.push_back(&d);
   Problem problem(model, all, options.terms);

@@ -63,6 +63,7 @@ json fit_to_json(const FitResult& fit) {
   if (fit.terms.along_deck) terms.push_back("along-deck");
   if (fit.terms.p_attempt) terms.push_back("p-attempt");
   if (fit.terms.attempts_per_m) terms.push_back("attempts-per-m");
+  if (fit.terms.attempt_kinds) terms.push_back("attempt-kinds");
   json loo = json::array();
   for (const auto& l : fit.leave_one_out) {
     loo.push_back({{"design", l.design},

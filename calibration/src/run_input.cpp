@@ -1,5 +1,6 @@
 // Kept apart from data_set.cpp: this is the only object that needs core::read_run (and so HDF5), and a
 // static library pulls it into a program only when the program loads run files.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -28,6 +29,29 @@ DesignData from_run(const core::RunData& run, const std::string& source) {
         a.attempts_per_m_ci_high > a.attempts_per_m_ci_low)
       d.attempt_rates.push_back(
           {a.diameter, a.attempts_per_m, a.attempts_per_m_ci_low, a.attempts_per_m_ci_high});
+  for (const auto& a : run.attempts) {
+    // p: an interval of positive width (Wilson's, so also where no attempt of the kind passed); a rate:
+    // positive with a positive interval (its residual is taken on the log scale).
+    auto p_ok = [](const core::AttemptKindStats& k) {
+      return k.attempts > 0 && std::isfinite(k.p) && k.p_ci_high > k.p_ci_low;
+    };
+    auto rate_ok = [](const core::AttemptKindStats& k) {
+      return k.per_m > 0 && k.per_m_ci_low > 0 && k.per_m_ci_high > k.per_m_ci_low &&
+             std::isfinite(k.per_m_ci_high);
+    };
+    AttemptKindPoint k;
+    k.diameter = a.diameter;
+    k.p_landing = {a.landing.p, a.landing.p_ci_low, a.landing.p_ci_high};
+    k.p_crossing = {a.crossing.p, a.crossing.p_ci_low, a.crossing.p_ci_high};
+    k.landings_per_m = {a.landing.per_m, a.landing.per_m_ci_low, a.landing.per_m_ci_high};
+    k.crossings_per_m = {a.crossing.per_m, a.crossing.per_m_ci_low, a.crossing.per_m_ci_high};
+    k.has_p_landing = p_ok(a.landing);
+    k.has_p_crossing = p_ok(a.crossing);
+    k.has_landings_per_m = rate_ok(a.landing);
+    k.has_crossings_per_m = rate_ok(a.crossing);
+    if (k.has_p_landing || k.has_p_crossing || k.has_landings_per_m || k.has_crossings_per_m)
+      d.attempt_kinds.push_back(k);
+  }
   return d;
 }
 

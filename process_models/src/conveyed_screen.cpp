@@ -63,12 +63,6 @@ double effective_friction(const core::ScreenDesign& design, const BedParameters&
                   bed.friction + bed.friction_per_tan_incline * (std::tan(design.incline_rad) - reference));
 }
 
-AttemptRates thin_bed_attempt_rates(const core::ScreenDesign& design, const BedParameters& bed, double v,
-                                    double impacts_per_s, double flight_fraction) {
-  return {bed.attempts_per_impact * impacts_per_s / v,
-          bed.sliding_attempts * (1.0 - flight_fraction) / design.pitch_y()};
-}
-
 namespace {
 // Sub-steps of the march per deck segment, each by the midpoint rule: the passings differ by at most
 // 0.1 % points from 64 sub-steps on the base case and the operating-space cases op01 and op13 (checked
@@ -79,31 +73,63 @@ constexpr int kSubSteps = 4;
 constexpr double kMinSpeed = 1e-4;
 }  // namespace
 
-double mean_attempt_probability(const core::ScreenDesign& design, const BedParameters& bed, double p_landing,
-                                double p_sliding) {
+AttemptRates thin_bed_attempt_rates(const core::ScreenDesign& design, const BedParameters& bed, double v,
+                                    const ConveyingPath& path) {
+  // Holes crossed per metre: the time on the plate, 1 - phi, over the pitch. The law's slip on the plate
+  // (ConveyingPath::slip_speed_m_s) would count no crossing for a particle stuck to the plate, but fitted
+  // in its place it predicted the DEM's passings worse held out (docs/models.md, "Operating conditions"),
+  // and the DEM's crossings are far fewer than either gives (docs/study-operating-space.md).
+  return {bed.attempts_per_impact * path.impacts_per_s / v,
+          bed.sliding_attempts * (1.0 - path.flight_fraction) / design.pitch_y()};
+}
+
+ConveyingPath deck_path(const core::ScreenDesign& design, const BedParameters& bed) {
   const std::array<double, 1> end{design.length};
-  const ConveyingPath path = convey(design, effective_friction(design, bed), end);
+  return convey(design, effective_friction(design, bed), end);
+}
+
+double mean_attempt_probability(const core::ScreenDesign& design, const BedParameters& bed,
+                                const ConveyingPath& path, double p_landing, double p_sliding) {
   const double t = path.arrival_time_s[0];
   const double v = std::max(std::isfinite(t) && t > 0 ? design.length / t : kMinSpeed, kMinSpeed);
-  const AttemptRates r = thin_bed_attempt_rates(design, bed, v, path.impacts_per_s, path.flight_fraction);
+  const AttemptRates r = thin_bed_attempt_rates(design, bed, v, path);
   const double total = r.landing + r.sliding;
   return total > 0 ? (r.landing * p_landing + r.sliding * p_sliding) / total : p_sliding;
 }
 
-ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
-                         const AttemptProbabilities& p, const BedParameters& bed, int segments) {
+namespace {
+// The conveying law's path at the march's positions (`at`, m travelled from the feed point).
+struct MarchPath {
+  std::vector<double> at;
+  ConveyingPath path;
+};
+
+MarchPath march_path(const core::ScreenDesign& design, const core::Feed& feed, const BedParameters& bed,
+                     int segments) {
   check_model_input(design, feed, segments);
-  const std::size_t nc = feed.classes.size();
   const auto grid = deck_grid(design, feed, segments);
   const std::size_t nb = grid.travelled.size();
   // The march's positions: kSubSteps between neighbouring boundaries.
-  std::vector<double> at;
-  at.reserve((nb - 1) * kSubSteps + 1);
-  at.push_back(grid.travelled[0]);
+  MarchPath m;
+  m.at.reserve((nb - 1) * kSubSteps + 1);
+  m.at.push_back(grid.travelled[0]);
   for (std::size_t k = 0; k + 1 < nb; ++k)
     for (int j = 1; j <= kSubSteps; ++j)
-      at.push_back(grid.travelled[k] + (grid.travelled[k + 1] - grid.travelled[k]) * j / kSubSteps);
-  const ConveyingPath path = convey(design, effective_friction(design, bed), at);
+      m.at.push_back(grid.travelled[k] + (grid.travelled[k + 1] - grid.travelled[k]) * j / kSubSteps);
+  m.path = convey(design, effective_friction(design, bed), m.at);
+  return m;
+}
+
+}  // namespace
+
+ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
+                         const AttemptProbabilities& p, const BedParameters& bed, int segments) {
+  const MarchPath march = march_path(design, feed, bed, segments);  // checks the input
+  const std::size_t nc = feed.classes.size();
+  const auto grid = deck_grid(design, feed, segments);
+  const std::size_t nb = grid.travelled.size();
+  const std::vector<double>& at = march.at;
+  const ConveyingPath& path = march.path;
 
   // survival[i]: the fraction of class i still on the deck; the load is the feed rate times what is left
   // (a feed without a rate is a trickle: no load).
@@ -119,8 +145,9 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
   out.load_kg_m2.assign(nb, std::numeric_limits<double>::quiet_NaN());
   out.attempts_per_m.assign(nc, std::vector<double>(nb, 0.0));
   out.cumulative.assign(nc * nb, 0.0);
-  // lambda: attempts per metre (both kinds), hazard: the passing hazard per metre, per class.
-  std::vector<double> lambda(nc), hazard(nc);
+  // lambda: attempts per metre (both kinds; of which landings lambda_landing), hazard: the passing hazard
+  // per metre, per class.
+  std::vector<double> lambda(nc), lambda_landing(nc), hazard(nc);
   auto rates = [&](double v) {  // the attempt rates at the bed's current state and speed v
     double left = 0, md = 0;
     for (std::size_t i = 0; i < nc; ++i) {
@@ -130,14 +157,14 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
     }
     const double d_mean = left > 0 ? md / left : 0.0;
     const double load = feed.mass_rate_kg_s * left / design.width / v;
-    const AttemptRates free =
-        thin_bed_attempt_rates(design, bed, v, path.impacts_per_s, path.flight_fraction);
+    const AttemptRates free = thin_bed_attempt_rates(design, bed, v, path);
     const double crowd = 1.0 / (1.0 + load / bed.crowding_load);
     const double depth_weight = load / (load + bed.crowding_load);
     for (std::size_t i = 0; i < nc; ++i) {
       const double rel = d_mean > 0 ? feed.classes[i].diameter / d_mean - 1.0 : 0.0;
       const double cut = crowd * std::exp(-(bed.size_exclusion + bed.coarse_exclusion * depth_weight) * rel);
       lambda[i] = (free.landing + free.sliding) * cut;
+      lambda_landing[i] = free.landing * cut;
       hazard[i] = (free.landing * hazard_landing[i] + free.sliding * hazard_sliding[i]) * cut;
     }
     return load;
@@ -153,7 +180,7 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
     }
   };
   double v = 0;
-  std::vector<double> start(nc), attempts_sum(nc, 0.0), travel_sum(nc, 0.0);
+  std::vector<double> start(nc), attempts_sum(nc, 0.0), landings_sum(nc, 0.0), travel_sum(nc, 0.0);
   for (std::size_t s = 0; s + 1 < at.size(); ++s) {
     const double dy = at[s + 1] - at[s];
     if (dy <= 0) continue;
@@ -168,22 +195,27 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
     rates(v);
     for (std::size_t i = 0; i < nc; ++i) {  // at the midpoint, as the step's rates
       attempts_sum[i] += lambda[i] * survival[i] * dy;
+      landings_sum[i] += lambda_landing[i] * survival[i] * dy;
       travel_sum[i] += survival[i] * dy;
     }
     for (std::size_t i = 0; i < nc; ++i) survival[i] = start[i] * std::exp(-hazard[i] * dy);
   }
   if (v > 0) record(nb - 1, v, rates(v));
   out.mean_attempts_per_m.resize(nc);
-  for (std::size_t i = 0; i < nc; ++i)
-    out.mean_attempts_per_m[i] =
-        travel_sum[i] > 0 ? attempts_sum[i] / travel_sum[i] : std::numeric_limits<double>::quiet_NaN();
+  out.mean_landings_per_m.resize(nc);
+  out.mean_crossings_per_m.resize(nc);
+  for (std::size_t i = 0; i < nc; ++i) {
+    const double travel = travel_sum[i] > 0 ? travel_sum[i] : std::numeric_limits<double>::quiet_NaN();
+    out.mean_attempts_per_m[i] = attempts_sum[i] / travel;
+    out.mean_landings_per_m[i] = landings_sum[i] / travel;
+    out.mean_crossings_per_m[i] = (attempts_sum[i] - landings_sum[i]) / travel;
+  }
   return out;
 }
 
-core::PassingResult conveyed_predict(const core::ScreenDesign& design, const core::Feed& feed,
-                                     const AttemptProbabilities& p, const BedParameters& bed, int segments) {
-  const ConveyedBed c = conveyed_bed(design, feed, p, bed, segments);
-  return assemble_result(design, feed, segments, c.cumulative);
+core::PassingResult conveyed_result(const core::ScreenDesign& design, const core::Feed& feed, int segments,
+                                    const ConveyedBed& bed) {
+  return assemble_result(design, feed, segments, bed.cumulative);
 }
 
 }  // namespace sift::process_models

@@ -63,9 +63,10 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
   // Landings counted at the last cycle boundaries (newest last): the impact rate over the last whole cycles.
   constexpr std::size_t kRateCycles = 4;
   std::array<long, kRateCycles + 1> landings_at{};
-  std::array<double, kRateCycles + 1> flight_at{};  // and the time in flight
-  std::array<double, kRateCycles + 1> angle_at{};   // and the sum of the landings' approach angles
-  double angle_sum = 0;
+  std::array<double, kRateCycles + 1> flight_at{};        // and the time in flight
+  std::array<double, kRateCycles + 1> angle_at{};         // and the sum of the landings' approach angles
+  std::array<double, kRateCycles + 1> slip_at{}, y_at{};  // and the slip on the plate, and the position
+  double angle_sum = 0, slip = 0;
   long landings = 0, cycles = 0;
   // A landing counts as an impact when its flight lasted at least 1/32 of a cycle (a guard against a
   // flight of a step or two; the shortest flights of a thrown bed are longer, a tenth of a cycle at a
@@ -88,6 +89,10 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
       flight_at.back() = flight_time;
       std::rotate(angle_at.begin(), angle_at.begin() + 1, angle_at.end());
       angle_at.back() = angle_sum;
+      std::rotate(slip_at.begin(), slip_at.begin() + 1, slip_at.end());
+      slip_at.back() = slip;
+      std::rotate(y_at.begin(), y_at.begin() + 1, y_at.end());
+      y_at.back() = y;
       ++cycles;
     }
     const double sn = sin_at[phase], cs = cos_at[phase];
@@ -104,7 +109,13 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
         const double sign = (std::abs(u) > 1e-9 ? u : -need) > 0 ? 1.0 : -1.0;
         const double accel = gy - friction * normal * sign;
         // Sliding until the relative speed would change sign: it sticks there.
-        vy = (std::abs(u) > 1e-9 && (u + (accel - ayp) * dt) * u < 0) ? vyp + ayp * dt : vy + accel * dt;
+        const bool sticks = std::abs(u) > 1e-9 && (u + (accel - ayp) * dt) * u < 0;
+        const double vy_end = sticks ? vyp + ayp * dt : vy + accel * dt;
+        // The slip over the step: the relative speed falls linearly from u to its end value (0 where the
+        // mass sticks within the step: the trapezoid then over-counts by at most one step's slip).
+        const double u_end = sticks ? 0.0 : vy_end - (vyp + ayp * dt);
+        slip += 0.5 * (std::abs(u) + std::abs(u_end)) * dt;
+        vy = vy_end;
       }
       y += vy * dt;
       t += dt;
@@ -165,6 +176,12 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
     out.flight_fraction = (flight_at.back() - flight_at[first]) / span;
     const long landed = landings_at.back() - landings_at[first];
     if (landed > 0) out.landing_angle_rad = (angle_at.back() - angle_at[first]) / static_cast<double>(landed);
+    out.slip_speed_m_s = (slip_at.back() - slip_at[first]) / span;
+    out.cycle_speed_m_s = (y_at.back() - y_at[first]) / span;
+  } else if (t > 0) {
+    // a still deck (or a march shorter than a cycle): over the whole march
+    out.slip_speed_m_s = slip / t;
+    out.cycle_speed_m_s = y / t;
   }
   return out;
 }

@@ -15,6 +15,10 @@ ModelEntry whiten_white_entry(std::string description) {
                   Model::attempts_per_m(d, f, t, 1);
                 })
     e.attempts_per_m = &Model::attempts_per_m;
+  if constexpr (requires(const core::ScreenDesign& d, const core::Feed& f, std::span<const double> t) {
+                  Model::attempt_kinds(d, f, t, 1);
+                })
+    e.attempt_kinds = &Model::attempt_kinds;
   return e;
 }
 

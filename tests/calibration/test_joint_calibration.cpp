@@ -6,6 +6,7 @@
 // narrow the attempt rate's interval against passings alone.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -76,6 +77,54 @@ std::vector<cal::DesignData> synthesize(const pm::ModelEntry& m, const std::vect
   return out;
 }
 
+/// The same designs with each kind of attempt observed apart (as a run that tells landings from crossings
+/// states them): each kind's p binomial over its share of kAttempts, each kind's rate log-normal.
+std::vector<cal::DesignData> synthesize_kinds(const pm::ModelEntry& m, const std::vector<double>& truth,
+                                              const std::vector<core::Case>& cs, std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto data = synthesize(m, truth, cs, rng);
+  for (std::size_t j = 0; j < cs.size(); ++j) {
+    const auto& c = cs[j];
+    const auto k = m.attempt_kinds(c.design, c.feed, truth, c.run.segments);
+    for (std::size_t i = 0; i < c.feed.classes.size(); ++i) {
+      cal::AttemptKindPoint a;
+      a.diameter = c.feed.classes[i].diameter;
+      const double total = k.landings_per_m[i] + k.crossings_per_m[i];
+      // p observed with the normal error whose sigma the fit takes from the interval (half-width / z)
+      auto p_of = [&](double p, double share, cal::Estimate& e) {
+        const double n = std::max(20.0, kAttempts * share);
+        const double sigma = std::sqrt(std::max(p * (1 - p), 1.0 / n) / n);
+        const double f = p + sigma * gauss(rng);
+        e = {f, f - kZ95 * sigma, f + kZ95 * sigma};
+      };
+      auto rate_of = [&](double r, cal::Estimate& e) {
+        const double x = r * std::exp(kRateSigma * gauss(rng));
+        e = {x, x * std::exp(-kZ95 * kRateSigma), x * std::exp(kZ95 * kRateSigma)};
+      };
+      p_of(k.p_landing[i], k.landings_per_m[i] / total, a.p_landing);
+      p_of(k.p_crossing[i], k.crossings_per_m[i] / total, a.p_crossing);
+      rate_of(k.landings_per_m[i], a.landings_per_m);
+      rate_of(k.crossings_per_m[i], a.crossings_per_m);
+      // as from_run() keeps them: a rate only where the kind was made
+      a.has_p_landing = k.landings_per_m[i] > 0;
+      a.has_p_crossing = k.crossings_per_m[i] > 0;
+      a.has_landings_per_m = k.landings_per_m[i] > 0;
+      a.has_crossings_per_m = k.crossings_per_m[i] > 0;
+      data[j].attempt_kinds.push_back(a);
+    }
+  }
+  return data;
+}
+
+/// The synthetic truth: the defaults but for the attempt constants.
+std::vector<double> truth_of(const pm::ModelEntry& m) {
+  std::vector<double> truth = m.defaults();
+  truth[m.parameter_index("attempts_per_impact", "")] = 0.8;
+  truth[m.parameter_index("crowding_load", "")] = 6.0;
+  truth[m.parameter_index("coarse_exclusion", "")] = 1.5;
+  return truth;
+}
+
 cal::FitOptions options(bool micro) {
   cal::FitOptions o;
   o.leave_one_out = false;
@@ -93,10 +142,7 @@ cal::FitOptions options(bool micro) {
 TEST(JointCalibration, IntervalsCoverTheTruthAndTheMicroscopicTermsDetermineTheRate) {
   const auto m = pm::find_model("shape-conveyed");
   ASSERT_NE(m.attempts_per_m, nullptr);
-  std::vector<double> truth = m.defaults();
-  truth[m.parameter_index("attempts_per_impact", "")] = 0.8;
-  truth[m.parameter_index("crowding_load", "")] = 6.0;
-  truth[m.parameter_index("coarse_exclusion", "")] = 1.5;
+  const std::vector<double> truth = truth_of(m);
   const auto cs = cases();
   std::mt19937_64 rng(2026);
   constexpr int kSets = 30;
@@ -130,10 +176,7 @@ TEST(JointCalibration, IntervalsCoverTheTruthAndTheMicroscopicTermsDetermineTheR
 // the microscopic terms narrow the attempt rate's interval against passings alone.
 TEST(JointCalibration, OneSetIsCoveredAndTheMicroscopicTermsNarrowTheRate) {
   const auto m = pm::find_model("shape-conveyed");
-  std::vector<double> truth = m.defaults();
-  truth[m.parameter_index("attempts_per_impact", "")] = 0.8;
-  truth[m.parameter_index("crowding_load", "")] = 6.0;
-  truth[m.parameter_index("coarse_exclusion", "")] = 1.5;
+  const std::vector<double> truth = truth_of(m);
   std::mt19937_64 rng(2026);
   const auto data = synthesize(m, truth, cases(), rng);
   const auto joint = cal::fit_model(m, data, options(true));
@@ -161,4 +204,43 @@ TEST(JointCalibration, TheTermNeedsAModelWhoseAttemptsAreLandings) {
   ASSERT_NE(constant.attempts_per_m, nullptr);
   const auto r = constant.attempts_per_m(data[0].design, data[0].feed, constant.defaults(), 10);
   for (double x : r) EXPECT_EQ(x, constant.defaults().back());
+}
+
+// Landings and crossings observed apart: the model's two rates add up to its attempts per metre, and a
+// fit to passings and the kinds recovers both attempt constants (kappa per impact, c_s per hole crossed)
+// within their intervals, the crossings' far more tightly than passings alone can.
+TEST(JointCalibration, LandingsAndCrossingsApartDetermineEachKindsRate) {
+  const auto m = pm::find_model("shape-conveyed");
+  ASSERT_NE(m.attempt_kinds, nullptr);
+  std::vector<double> truth = truth_of(m);
+  truth[m.parameter_index("sliding_attempts", "")] = 0.3;  // a crossing rate well inside its bounds
+  const auto cs = cases();
+  for (const auto& c : cs) {
+    const auto k = m.attempt_kinds(c.design, c.feed, truth, c.run.segments);
+    const auto all = m.attempts_per_m(c.design, c.feed, truth, c.run.segments);
+    for (std::size_t i = 0; i < all.size(); ++i)
+      EXPECT_NEAR(k.landings_per_m[i] + k.crossings_per_m[i], all[i], 1e-9 * all[i]) << c.design.name;
+  }
+  std::mt19937_64 rng(7);
+  const auto data = synthesize_kinds(m, truth, cs, rng);
+  cal::FitOptions kinds = options(false);
+  kinds.terms.attempt_kinds = true;
+  const auto joint = cal::fit_model(m, data, kinds);
+  const auto loose = cal::fit_model(m, data, options(false));
+  for (std::size_t q = 0; q < truth.size(); ++q)
+    std::printf("  %-24s truth %.4g: %.4g [%.4g, %.4g]\n", m.parameters[q].name.c_str(), truth[q],
+                joint.parameters[q].value, joint.parameters[q].ci_low, joint.parameters[q].ci_high);
+  std::printf("  chi2 %.1f over %d points\n", joint.chi2, joint.n_points);
+  for (const char* name :
+       {"attempts_per_impact", "sliding_attempts", "bed_friction", "friction_per_tan_incline"}) {
+    const auto& e = joint.parameters[m.parameter_index(name, "")];
+    const double t = truth[m.parameter_index(name, "")];
+    EXPECT_LE(e.ci_low, t) << name;
+    EXPECT_GE(e.ci_high, t) << name;
+  }
+  const std::size_t cs_index = m.parameter_index("sliding_attempts", "");
+  const auto width = [](const cal::ParameterEstimate& e) { return e.ci_high - e.ci_low; };
+  EXPECT_LT(width(joint.parameters[cs_index]), 0.5 * width(loose.parameters[cs_index]));
+  // A model that does not tell the kinds apart cannot take the term.
+  EXPECT_THROW((void)cal::fit_model(pm::find_model("shape-lanes"), data, kinds), core::InputError);
 }

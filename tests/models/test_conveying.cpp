@@ -62,6 +62,29 @@ TEST(Conveying, AStillDeckIsAnInclinedPlane) {
   EXPECT_TRUE(std::isinf(convey(s, mu, at, 5.0).arrival_time_s[0]));
 }
 
+TEST(Conveying, SlipIsTheDistanceSlidRelativeToThePlate) {
+  // A still deck steep enough to slide on: the mass slides all the way, one metre of slip per metre.
+  auto s = base();
+  s.amplitude = 0;
+  s.incline_rad = core::units::from_deg(30);
+  const std::vector<double> at = {0.6};
+  const auto slide = convey(s, 0.3, at);
+  ASSERT_GT(slide.cycle_speed_m_s, 0.0);
+  // the trapezoid against the semi-implicit step: half a step's travel apart at the end, 1e-4 here
+  EXPECT_NEAR(slide.slip_speed_m_s / slide.cycle_speed_m_s, 1.0, 1e-3);
+  // A level deck vibrating along its normal, below and above a throw number of 1: the mass rides or hops
+  // in place and never slides.
+  for (double amplitude : {0.3e-3, 2e-3}) {
+    auto level = base();
+    level.incline_rad = 0;
+    level.vibration_angle_rad = core::units::from_deg(90);
+    level.amplitude = amplitude;
+    const auto hop = convey(level, 0.3, at, 2.0);
+    EXPECT_EQ(hop.slip_speed_m_s, 0.0) << amplitude;
+    EXPECT_NEAR(hop.cycle_speed_m_s, 0.0, 1e-12) << amplitude;
+  }
+}
+
 TEST(Conveying, AThrowingDeckConveysAndTheStepIsConverged) {
   const auto s = base();
   const std::vector<double> at = {0.2, 0.57};
@@ -151,7 +174,8 @@ TEST(ConveyedScreen, ADeckThatNeverThrowsAttemptsPerHoleCrossed) {
   bed.size_exclusion = 0;
   const auto c = conveyed_bed(s, feed(1e-6), p, bed, 10);
   for (std::size_t b = 1; b < c.travelled.size(); ++b)
-    // exact but for the crowding and coarse factors, within 1e-3 of 1 in a trickle
+    // tan(20 deg) = 0.36 > 0.2: the mass slides down without ever sticking, so it slips one metre per
+    // metre; exact but for the crowding and coarse factors, within 1e-3 of 1 in a trickle
     EXPECT_NEAR(c.attempts_per_m[0][b], 0.7 / s.pitch_y(), 2e-3 * 0.7 / s.pitch_y()) << b;
   // With g_0 > 0 the coarse attempt less than the fines even in a trickle, by exp(-g_0 (d/d_mean - 1)).
   bed.size_exclusion = 0.5;
@@ -160,8 +184,8 @@ TEST(ConveyedScreen, ADeckThatNeverThrowsAttemptsPerHoleCrossed) {
   EXPECT_NEAR(sized.attempts_per_m[7][0] / sized.attempts_per_m[0][0], std::exp(-0.5 * (5.0 - 1.0) / d_mean),
               1e-3);
   // The DEM's p per attempt of such a deck is the sliding one; of a thrown deck it lies between the two.
-  EXPECT_DOUBLE_EQ(mean_attempt_probability(s, bed, 0.3, 0.1), 0.1);
-  const double mixed = mean_attempt_probability(base(), bed, 0.3, 0.1);
+  EXPECT_DOUBLE_EQ(mean_attempt_probability(s, bed, deck_path(s, bed), 0.3, 0.1), 0.1);
+  const double mixed = mean_attempt_probability(base(), bed, deck_path(base(), bed), 0.3, 0.1);
   EXPECT_GT(mixed, 0.1);
   EXPECT_LT(mixed, 0.3);
 }

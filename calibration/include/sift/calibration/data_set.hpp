@@ -31,6 +31,20 @@ struct AttemptRatePoint {
   double rate = 0, ci_low = 0, ci_high = 0;  // 1/m
 };
 
+/// A value with its 95 % interval, as the DEM states it.
+struct Estimate {
+  double value = 0, ci_low = 0, ci_high = 0;
+};
+
+/// The attempts of one class by kind (DEM only; docs/physics.md, "Landings and crossings"): each kind's
+/// p per attempt and attempts per metre with their intervals (clustered by particle). A member whose
+/// interval is not finite and positive (a kind the class never made) is left out: `has` says which.
+struct AttemptKindPoint {
+  double diameter = 0;  // m
+  Estimate p_landing, p_crossing, landings_per_m, crossings_per_m;
+  bool has_p_landing = false, has_p_crossing = false, has_landings_per_m = false, has_crossings_per_m = false;
+};
+
 struct DesignData {
   std::string name;    // label in reports (design name, or the file's stem)
   std::string source;  // the file it came from
@@ -40,6 +54,7 @@ struct DesignData {
   core::PassingResult observed;  // with counts; along_deck_fraction empty when not observed
   std::vector<AttemptPoint> attempts;
   std::vector<AttemptRatePoint> attempt_rates;  // classes with a rate and a finite, positive interval
+  std::vector<AttemptKindPoint> attempt_kinds;  // classes whose run told landings from crossings
   /// Single-particle p per attempt from the passage probe (`sift passage --json`) on this design: what
   /// the model's single-particle law is fitted to (docs/models.md, "Multi-fidelity calibration"). A
   /// probe-only design has no `observed` classes.

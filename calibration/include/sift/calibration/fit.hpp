@@ -21,6 +21,10 @@ struct FitTerms {
   /// DEM attempts per metre per class (where observed with an interval; needs a model whose attempts are
   /// landings, ModelEntry::attempts_per_m), weighted by the interval on the log scale.
   bool attempts_per_m = false;
+  /// DEM landings and crossings apart (where the run told them apart; needs a model that does,
+  /// ModelEntry::attempt_kinds): each kind's p per attempt, weighted by its interval, and attempts per
+  /// metre, on the log scale.
+  bool attempt_kinds = false;
 };
 
 struct FitOptions {

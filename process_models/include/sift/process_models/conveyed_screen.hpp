@@ -28,7 +28,9 @@
 #include "sift/core/feed.hpp"
 #include "sift/core/passing_result.hpp"
 #include "sift/core/screen_design.hpp"
+#include "sift/process_models/conveying.hpp"
 #include "sift/process_models/parameter.hpp"
+#include "sift/process_models/registry.hpp"
 
 namespace sift::process_models {
 
@@ -65,17 +67,23 @@ struct AttemptProbabilities {
 };
 
 /// The two attempt rates of a thin bed (per metre, before crowding) where the bed moves at v: landings
-/// (impacts per second over v, times attempts_per_impact) and holes crossed on the plate.
+/// (the path's impacts per second over v, times attempts_per_impact) and holes crossed on the plate (the
+/// share 1 - phi of the time not in flight over the pitch along the flow, times sliding_attempts).
 struct AttemptRates {
   double landing = 0, sliding = 0;
 };
 AttemptRates thin_bed_attempt_rates(const core::ScreenDesign& design, const BedParameters& bed, double v,
-                                    double impacts_per_s, double flight_fraction);
+                                    const ConveyingPath& path);
+
+/// The conveying law's path over the whole deck (its arrival at design.length): the bed's mean speed and
+/// the motion's impacts, slip and landing angle, for the deck-level quantities below.
+ConveyingPath deck_path(const core::ScreenDesign& design, const BedParameters& bed);
 
 /// p per attempt averaged over the attempts of a thin bed on `design` (landings and crossings weighted by
-/// their rates at the bed's mean speed over the deck): what a DEM run's p per attempt measures.
-double mean_attempt_probability(const core::ScreenDesign& design, const BedParameters& bed, double p_landing,
-                                double p_sliding);
+/// their rates at the bed's mean speed over the deck, `path` = deck_path()): what a DEM run's p per
+/// attempt measures.
+double mean_attempt_probability(const core::ScreenDesign& design, const BedParameters& bed,
+                                const ConveyingPath& path, double p_landing, double p_sliding);
 std::vector<ParameterDescriptor> bed_parameters();
 
 /// What the conveyed bed is at each segment boundary of the deck (the model's own quantities, for `sift
@@ -89,6 +97,9 @@ struct ConveyedBed {
   /// Per class, attempts per metre over the deck its particles travel: the integral of lambda_i S_i over
   /// that of S_i (S_i the fraction still on the deck), what a DEM run's attempts_per_m measures.
   std::vector<double> mean_attempts_per_m;
+  /// The same for each kind of attempt: landings, and holes crossed on the plate (they add up to
+  /// mean_attempts_per_m).
+  std::vector<double> mean_landings_per_m, mean_crossings_per_m;
 };
 
 /// Marches the class flows down the deck with p per attempt `p` (one per class of `feed`, per kind).
@@ -108,7 +119,7 @@ struct ConveyedScreen {
   static double probability(const core::ScreenDesign& s, double d, std::span<const double> params) {
     const auto law = params.first(Probability::kParameterCount);
     const BedParameters b = bed(params);
-    return mean_attempt_probability(s, b, landing_probability(landing_view(s, b), d, law),
+    return mean_attempt_probability(s, b, deck_path(s, b), landing_probability(landing_view(s, b), d, law),
                                     Probability::probability(s, d, law));
   }
   static double single_particle_probability(const core::ScreenDesign& s, double d,
@@ -127,8 +138,24 @@ struct ConveyedScreen {
                                      std::span<const double> params, int segments);
   static std::vector<double> attempts_per_m(const core::ScreenDesign& design, const core::Feed& feed,
                                             std::span<const double> params, int segments) {
-    return conveyed_bed(design, feed, probabilities(design, feed, params), bed(params), segments)
-        .mean_attempts_per_m;
+    return march(design, feed, params, segments).mean_attempts_per_m;
+  }
+  /// The conveyed bed with the law's p of each kind (and those p, where asked for).
+  static ConveyedBed march(const core::ScreenDesign& design, const core::Feed& feed,
+                           std::span<const double> params, int segments,
+                           AttemptProbabilities* probabilities_out = nullptr) {
+    AttemptProbabilities p = probabilities(design, feed, params);
+    ConveyedBed c = conveyed_bed(design, feed, p, bed(params), segments);
+    if (probabilities_out) *probabilities_out = std::move(p);
+    return c;
+  }
+  /// Each kind's p and attempts per metre per class, as the DEM counts them apart.
+  static AttemptKindPrediction attempt_kinds(const core::ScreenDesign& design, const core::Feed& feed,
+                                             std::span<const double> params, int segments) {
+    AttemptProbabilities p;
+    ConveyedBed c = march(design, feed, params, segments, &p);
+    return {std::move(p.landing), std::move(p.sliding), std::move(c.mean_landings_per_m),
+            std::move(c.mean_crossings_per_m)};
   }
   static AttemptProbabilities probabilities(const core::ScreenDesign& design, const core::Feed& feed,
                                             std::span<const double> params) {
@@ -143,15 +170,15 @@ struct ConveyedScreen {
   }
 };
 
-/// The shared part of ConveyedScreen::predict once p per class is known.
-core::PassingResult conveyed_predict(const core::ScreenDesign& design, const core::Feed& feed,
-                                     const AttemptProbabilities& p, const BedParameters& bed, int segments);
+/// The shared part of ConveyedScreen::predict once the bed is marched: the passings it leaves.
+core::PassingResult conveyed_result(const core::ScreenDesign& design, const core::Feed& feed, int segments,
+                                    const ConveyedBed& bed);
 
 template <class Probability>
 core::PassingResult ConveyedScreen<Probability>::predict(const core::ScreenDesign& design,
                                                          const core::Feed& feed,
                                                          std::span<const double> params, int segments) {
-  return conveyed_predict(design, feed, probabilities(design, feed, params), bed(params), segments);
+  return conveyed_result(design, feed, segments, march(design, feed, params, segments));
 }
 
 }  // namespace sift::process_models

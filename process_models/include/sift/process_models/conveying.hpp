@@ -29,6 +29,14 @@ struct ConveyingPath {
   /// relative to the plate, over the same cycles (0 when it never lands): a steeper deck or a longer flight
   /// lands more obliquely.
   double landing_angle_rad = 0;
+  /// The mass's mean slip speed on the plate (the distance it slides relative to the plate, either way,
+  /// per second, its flights counting as no slip) over the same cycles: the bed's speed for a mass that
+  /// slides down a still deck, near 0 for one that is thrown and sticks between landings. A particle on
+  /// the plate crosses a new hole's column every pitch of slip (docs/models.md, "Operating conditions").
+  double slip_speed_m_s = 0;
+  /// The mean speed along the deck over the same cycles (slip_speed_m_s over it: the slip per metre
+  /// conveyed, a constant of a periodic motion).
+  double cycle_speed_m_s = 0;
 };
 
 /// The point mass released at rest on the deck at distance 0, conveyed until it has passed the last of

@@ -25,6 +25,14 @@ using ProbabilityFn = double (*)(const core::ScreenDesign&, double diameter, std
 using AttemptRateFn = std::vector<double> (*)(const core::ScreenDesign&, const core::Feed&,
                                               std::span<const double>, int segments);
 
+/// Each kind of attempt per feed class, as a DEM run counts them apart (docs/physics.md, "Landings and
+/// crossings"): p per landing and per crossing, and landings and crossings per metre of deck travelled.
+struct AttemptKindPrediction {
+  std::vector<double> p_landing, p_crossing, landings_per_m, crossings_per_m;
+};
+using AttemptKindFn = AttemptKindPrediction (*)(const core::ScreenDesign&, const core::Feed&,
+                                                std::span<const double>, int segments);
+
 struct ModelEntry {
   std::string name;
   std::string description;
@@ -37,6 +45,8 @@ struct ModelEntry {
   /// Attempts per metre per class; null where the model's attempts are not the DEM's landings on the deck
   /// (the lane models count hole encounters, the depth law's rate is relative, kinetic models have none).
   AttemptRateFn attempts_per_m = nullptr;
+  /// Landings and crossings apart; null where the model does not tell them apart.
+  AttemptKindFn attempt_kinds = nullptr;
 
   std::vector<double> defaults() const { return default_values(parameters); }
   /// Index of a parameter by name; throws core::InputError naming `field` when there is none.
