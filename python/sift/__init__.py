@@ -564,13 +564,14 @@ class Prediction:
 
 
 def fit(data, model, output=None, along_deck=False, p_attempt=False, overall=True, leave_one_out=True,
-        global_="direct-l", attempts_per_m=False):
+        global_="direct-l", attempts_per_m=False, attempt_kinds=False):
     """Calibrates `model` to `data` as `sift fit DATA... --model MODEL` does: run files, measured CSV,
     probe JSON, or study summaries (summaries/NAME.json). With `output` the fit file is written there
-    (its sources relative to it, as `sift fit -o` writes them). Returns a Fit."""
+    (its sources relative to it, as `sift fit -o` writes them). `attempt_kinds`: as --attempt-kinds.
+    Returns a Fit."""
     paths = _path_list(data)
     _, file_text = _sift.fit(paths, model, overall, along_deck, p_attempt, attempts_per_m, leave_one_out, global_,
-                             str(output) if output else "")
+                             str(output) if output else "", attempt_kinds)
     f = Fit(json.loads(file_text))
     if output:
         f.write(output)

@@ -268,7 +268,7 @@ py::list list_models() {
 
 py::tuple fit(const std::vector<std::string>& inputs, const std::string& model_name, bool overall,
               bool along_deck, bool p_attempt, bool attempts_per_m, bool leave_one_out,
-              const std::string& global, const std::string& fit_path) {
+              const std::string& global, const std::string& fit_path, bool attempt_kinds) {
   // The same checks and options as apps/sift/cmd_fit.cpp, in the same order, so that the same mistake
   // gives the same message.
   if (model_name.empty())
@@ -279,6 +279,7 @@ py::tuple fit(const std::vector<std::string>& inputs, const std::string& model_n
   fo.terms.along_deck = along_deck;
   fo.terms.p_attempt = p_attempt;
   fo.terms.attempts_per_m = attempts_per_m;
+  fo.terms.attempt_kinds = attempt_kinds;
   fo.leave_one_out = leave_one_out;
   if (global == "direct-l") {
     fo.solver.global = calibration::GlobalAlgorithm::kDirectL;
@@ -647,7 +648,7 @@ PYBIND11_MODULE(_sift, m) {
   m.def("list_models", &list_models);
   m.def("fit", &fit, py::arg("inputs"), py::arg("model"), py::arg("overall"), py::arg("along_deck"),
         py::arg("p_attempt"), py::arg("attempts_per_m"), py::arg("leave_one_out"), py::arg("global_"),
-        py::arg("fit_path"));
+        py::arg("fit_path"), py::arg("attempt_kinds") = false);
   m.def("predict", &predict, py::arg("fit_text"), py::arg("origin"), py::arg("case_text"),
         py::arg("case_origin"), py::arg("columns"), py::arg("bands"));
   m.def("simulate", &simulate, py::arg("case_text"), py::arg("case_path"), py::arg("output"),

@@ -139,6 +139,9 @@ def test_attempts_per_metre_term_needs_landing_attempts(summaries):
     with pytest.raises(sift.InputError) as e:
         sift.fit(summaries[:3], model="shape-lanes", attempts_per_m=True, leave_one_out=False)
     assert e.value.field == "--attempts-per-m"
+    with pytest.raises(sift.InputError) as e:
+        sift.fit(summaries[:3], model="shape-lanes", attempt_kinds=True, leave_one_out=False)
+    assert e.value.field == "--attempt-kinds"
 
 
 def test_conveying_speed_is_the_inclined_plane_on_a_still_deck():
