@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """What the DEM's landings and crossings say (docs/study-operating-space.md, "Landings and crossings"): per run
 summary that tells the kinds apart, the share of attempts that are crossings, each kind's attempts per metre
-and p per attempt for the finest class and the near-mesh class (the largest passable one), beside what the
-conveying law gives at the fitted friction: impacts per metre n / v and holes crossed per metre (slip per
-metre over the pitch along the flow).
+for the finest class, p per attempt of each kind for the near-mesh class (the largest passable one) and the
+share of its passes that were crossings, beside what the
+conveying law gives at the fitted friction: impacts per metre n / v (v the DEM bed's speed) and holes crossed
+per metre, as the slip on the plate per metre over the pitch along the flow and as the model counts them, the
+share of the time not in flight over the pitch.
 
 Usage: PYTHONPATH=build/python scripts/attempt_kinds.py FIT.json SUMMARY.json ...  (FIT: a shape-conveyed fit,
 for its friction). Prints Markdown.
@@ -21,8 +23,9 @@ def main():
     par = {k: v["value"] for k, v in fit["parameters"].items()}
     mu15, mu1 = par["bed_friction"], par["friction_per_tan_incline"]
     print("| run | Γ_n | incline (°) | crossings (% of attempts) | landings/m, 1 mm (DEM / law n/v) | "
-          "crossings/m, 1 mm (DEM / law slip/p_y) | near mesh d (mm) | p per landing | p per crossing |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "crossings/m, 1 mm (DEM / law slip/p_y / (1 - phi)/p_y) | near mesh d (mm) | p per landing | "
+          "p per crossing | near-mesh passes by crossing (%) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for path in sys.argv[2:]:
         s = json.load(open(path))
         cls = s["classes"]
@@ -47,8 +50,10 @@ def main():
 
         print(f"| {s['design']} | {m['normal_throw_number']:.2f} | {incline:.1f} | {100 * crossings / attempts:.1f} | "
               f"{num(fine['landings_per_m'])} / {num(m['impacts_per_s'] / v)} | "
-              f"{num(fine['crossings_per_m'])} / {num(m['slip_per_m'] / pitch_y)} | {near['diameter_mm']:g} | "
-              f"{num(near['p_landing'])} | {num(near['p_crossing'])} |")
+              f"{num(fine['crossings_per_m'])} / {num(m['slip_per_m'] / pitch_y)} / "
+              f"{num((1 - m['flight_fraction']) / pitch_y)} | {near['diameter_mm']:g} | "
+              f"{num(near['p_landing'])} | {num(near['p_crossing'])} | "
+              f"{num(100 * near['crossing_passes'] / near['passes'] if near['passes'] else None, '{:.1f}')} |")
 
 
 if __name__ == "__main__":
