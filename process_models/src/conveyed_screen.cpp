@@ -97,13 +97,6 @@ double mean_attempt_probability(const core::ScreenDesign& design, const BedParam
   return total > 0 ? (r.landing * p_landing + r.sliding * p_sliding) / total : p_sliding;
 }
 
-namespace {
-// The conveying law's path at the march's positions (`at`, m travelled from the feed point).
-struct MarchPath {
-  std::vector<double> at;
-  ConveyingPath path;
-};
-
 MarchPath march_path(const core::ScreenDesign& design, const core::Feed& feed, const BedParameters& bed,
                      int segments) {
   check_model_input(design, feed, segments);
@@ -120,11 +113,15 @@ MarchPath march_path(const core::ScreenDesign& design, const core::Feed& feed, c
   return m;
 }
 
-}  // namespace
-
 ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
                          const AttemptProbabilities& p, const BedParameters& bed, int segments) {
-  const MarchPath march = march_path(design, feed, bed, segments);  // checks the input
+  return conveyed_bed(design, feed, p, bed, segments, march_path(design, feed, bed, segments));
+}
+
+ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
+                         const AttemptProbabilities& p, const BedParameters& bed, int segments,
+                         const MarchPath& march) {
+  check_model_input(design, feed, segments);
   const std::size_t nc = feed.classes.size();
   const auto grid = deck_grid(design, feed, segments);
   const std::size_t nb = grid.travelled.size();

@@ -84,16 +84,15 @@ std::vector<ParameterDescriptor> ShapeProbability::parameters() {
 }
 
 double ShapeProbability::probability(const core::ScreenDesign& s, double d, std::span<const double> params) {
-  const double f = size_factor(s, d);
-  if (f <= 0.0) return 0.0;
-  const double exponent = params[0] * std::pow(s.shape_ratio(), -params[1]);
-  return s.open_area() * std::pow(f, exponent);
+  return oriented_probability(s, d, params, 1.0);
 }
 
-double ShapeProbability::isotropic_probability(const core::ScreenDesign& s, double d,
-                                               std::span<const double> params) {
+double ShapeProbability::oriented_probability(const core::ScreenDesign& s, double d,
+                                              std::span<const double> params, double weight) {
   const double f = size_factor(s, d);
-  return f > 0.0 ? s.open_area() * std::pow(f, params[0]) : 0.0;
+  if (f <= 0.0) return 0.0;
+  const double exponent = params[0] * std::pow(s.shape_ratio(), -params[1] * weight);
+  return s.open_area() * std::pow(f, exponent);
 }
 
 }  // namespace sift::process_models

@@ -12,6 +12,7 @@
 #include "sift/core/units.hpp"
 #include "sift/process_models/conveyed_screen.hpp"
 #include "sift/process_models/conveying.hpp"
+#include "sift/process_models/probability.hpp"
 #include "sift/process_models/registry.hpp"
 
 namespace {
@@ -188,6 +189,35 @@ TEST(ConveyedScreen, ADeckThatNeverThrowsAttemptsPerHoleCrossed) {
   const double mixed = mean_attempt_probability(base(), bed, deck_path(base(), bed), 0.3, 0.1);
   EXPECT_GT(mixed, 0.1);
   EXPECT_LT(mixed, 0.3);
+}
+
+TEST(ConveyedScreen, ALandingSeesTheSlotsOrientationAsLongAsItsBedIsOnThePlate) {
+  // The shape law's orientation term r^-s on a landing is weighted by the bed's time on the plate, 1 - phi:
+  // OA f^(k r^-(s (1 - phi))), the full law for a bed that never leaves the plate, the isotropic OA f^k for
+  // one always in flight.
+  auto slot = base();
+  slot.aperture_y = 7e-3;  // 3.5 x 7 mm, along the flow: r = 2
+  const std::vector<double> law = {1.2, 0.8};
+  const double d = 3e-3, f = (1 - d / slot.aperture_x) * (1 - d / slot.aperture_y);
+  EXPECT_NEAR(ShapeProbability::oriented_probability(slot, d, law, 0.0), slot.open_area() * std::pow(f, 1.2),
+              1e-15);
+  EXPECT_DOUBLE_EQ(ShapeProbability::oriented_probability(slot, d, law, 1.0),
+                   ShapeProbability::probability(slot, d, law));
+  using Model = ConveyedScreen<ShapeProbability>;
+  std::vector<double> params = law;
+  const auto bed = default_values(bed_parameters());
+  params.insert(params.end(), bed.begin(), bed.end());
+  const core::Feed fd = feed(0.1);
+  for (double amplitude : {0.6e-3, 1e-3, 3e-3}) {  // throw numbers 0.71 (never thrown), 1.18, 3.5
+    slot.amplitude = amplitude;
+    const auto path = convey(slot, effective_friction(slot, Model::bed(params)), std::vector<double>{0.5});
+    const auto p = Model::probabilities(slot, fd, params, path);
+    const auto seen = landing_view(slot, Model::bed(params));
+    const double fs = (1 - d / seen.aperture_x) * (1 - d / seen.aperture_y);
+    const double expected =
+        seen.open_area() * std::pow(fs, 1.2 * std::pow(seen.shape_ratio(), -0.8 * (1 - path.flight_fraction)));
+    EXPECT_NEAR(p.landing[4], expected, 1e-12) << amplitude;  // class 4: 3 mm
+  }
 }
 
 TEST(ConveyedScreen, PassingRespondsToHowTheScreenIsRun) {

@@ -102,7 +102,21 @@ struct ConveyedBed {
   std::vector<double> mean_landings_per_m, mean_crossings_per_m;
 };
 
-/// Marches the class flows down the deck with p per attempt `p` (one per class of `feed`, per kind).
+/// The conveying law's path at the march's positions (`at`, m travelled from the feed point: a few
+/// sub-steps between neighbouring segment boundaries).
+struct MarchPath {
+  std::vector<double> at;
+  ConveyingPath path;
+};
+MarchPath march_path(const core::ScreenDesign& design, const core::Feed& feed, const BedParameters& bed,
+                     int segments);
+
+/// Marches the class flows down the deck with p per attempt `p` (one per class of `feed`, per kind) along
+/// `march` (= march_path(design, feed, bed, segments)).
+ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
+                         const AttemptProbabilities& p, const BedParameters& bed, int segments,
+                         const MarchPath& march);
+/// The same along its own march_path().
 ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
                          const AttemptProbabilities& p, const BedParameters& bed, int segments);
 
@@ -119,16 +133,20 @@ struct ConveyedScreen {
   static double probability(const core::ScreenDesign& s, double d, std::span<const double> params) {
     const auto law = params.first(Probability::kParameterCount);
     const BedParameters b = bed(params);
-    return mean_attempt_probability(s, b, deck_path(s, b), landing_probability(landing_view(s, b), d, law),
-                                    Probability::probability(s, d, law));
+    const ConveyingPath path = deck_path(s, b);
+    return mean_attempt_probability(
+        s, b, path, landing_probability(landing_view(s, b), d, law, 1.0 - path.flight_fraction),
+        Probability::probability(s, d, law));
   }
   static double single_particle_probability(const core::ScreenDesign& s, double d,
                                             std::span<const double> params) {
     return probability(s, d, params);
   }
-  /// A landing's p: the law's isotropic p on the deck as the landing sees it (0 where the hole is shut).
-  static double landing_probability(const core::ScreenDesign& seen, double d, std::span<const double> law) {
-    return seen.aperture_y > 0 ? Probability::isotropic_probability(seen, d, law) : 0.0;
+  /// A landing's p: the law on the deck as the landing sees it, its orientation term weighted by the
+  /// bed's share of the time on the plate, `on_plate` = 1 - phi (0 where the hole is shut).
+  static double landing_probability(const core::ScreenDesign& seen, double d, std::span<const double> law,
+                                    double on_plate) {
+    return seen.aperture_y > 0 ? Probability::oriented_probability(seen, d, law, on_plate) : 0.0;
   }
   static BedParameters bed(std::span<const double> params) {
     return {params[kBed],     params[kBed + 1], params[kBed + 2], params[kBed + 3],
@@ -144,8 +162,10 @@ struct ConveyedScreen {
   static ConveyedBed march(const core::ScreenDesign& design, const core::Feed& feed,
                            std::span<const double> params, int segments,
                            AttemptProbabilities* probabilities_out = nullptr) {
-    AttemptProbabilities p = probabilities(design, feed, params);
-    ConveyedBed c = conveyed_bed(design, feed, p, bed(params), segments);
+    const BedParameters b = bed(params);
+    const MarchPath path = march_path(design, feed, b, segments);
+    AttemptProbabilities p = probabilities(design, feed, params, path.path);
+    ConveyedBed c = conveyed_bed(design, feed, p, b, segments, path);
     if (probabilities_out) *probabilities_out = std::move(p);
     return c;
   }
@@ -157,13 +177,14 @@ struct ConveyedScreen {
     return {std::move(p.landing), std::move(p.sliding), std::move(c.mean_landings_per_m),
             std::move(c.mean_crossings_per_m)};
   }
+  /// p per attempt of each kind per class, the landings' on the bed whose motion is `path`.
   static AttemptProbabilities probabilities(const core::ScreenDesign& design, const core::Feed& feed,
-                                            std::span<const double> params) {
+                                            std::span<const double> params, const ConveyingPath& path) {
     const auto law = params.first(Probability::kParameterCount);
     const core::ScreenDesign seen = landing_view(design, bed(params));
     AttemptProbabilities p;
     for (const auto& c : feed.classes) {
-      p.landing.push_back(landing_probability(seen, c.diameter, law));
+      p.landing.push_back(landing_probability(seen, c.diameter, law, 1.0 - path.flight_fraction));
       p.sliding.push_back(Probability::probability(design, c.diameter, law));
     }
     return p;

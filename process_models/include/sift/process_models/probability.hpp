@@ -58,9 +58,12 @@ struct ShapeProbability {
   static constexpr std::size_t kParameterCount = 2;
   static std::vector<ParameterDescriptor> parameters();
   static double probability(const core::ScreenDesign& s, double d, std::span<const double> params);
-  /// The law without its orientation term (s = 0, exponent k): p of a particle that falls onto the deck
-  /// from above, which sees the hole's size but not its orientation to the flow.
-  static double isotropic_probability(const core::ScreenDesign& s, double d, std::span<const double> params);
+  /// The law with its orientation term weighted, exponent k r^-(s w): w = 1 is probability(), w = 0 the law
+  /// of a particle that falls onto the deck from above and sees the hole's size but not its orientation to
+  /// the flow (docs/models.md, "Operating conditions": a landing's w is its bed's share of the time on the
+  /// plate, where it slides along the hole it landed in).
+  static double oriented_probability(const core::ScreenDesign& s, double d, std::span<const double> params,
+                                     double weight);
 };
 
 }  // namespace sift::process_models
