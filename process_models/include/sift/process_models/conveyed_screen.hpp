@@ -14,10 +14,11 @@
 //     (times exp(-(g_0 + g L / (L + L_c)) (d/d_mean - 1)), the coarse riding on the fines as in Standish's
 //     stratification, and attempting less even in a thin bed, as the DEM's do), d_mean the mass-weighted
 //     mean diameter of what is still on the deck;
-//   - passage: a landing passes with the law's isotropic p on the hole as the landing sees it
-//     (foreshortened along the flow by the approach angle, which grows with the incline; no orientation
-//     otherwise), a sliding particle with the law's full p (a slot along the flow is a long hole to slide
-//     into); each class's hazard per metre is the sum over both kinds of -lambda ln(1 - p), the class
+//   - passage: a landing passes with the law's p on the hole as the landing sees it (foreshortened along
+//     the flow by the approach angle, which grows with the incline), its orientation term weighted by the
+//     bed's time on the plate 1 - phi (a particle that lands in a long slot slides along it while its bed
+//     is on the plate), a sliding particle with the law's full p (a slot along the flow is a long hole to
+//     slide into); each class's hazard per metre is the sum over both kinds of -lambda ln(1 - p), the class
 //     flows marched down the deck (the load falls as the fines pass).
 // Parameters: the law's, then bed_friction, attempts_per_impact, crowding_load, coarse_exclusion,
 // sliding_attempts, friction_per_tan_incline, approach_per_incline, size_exclusion.
