@@ -173,7 +173,8 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
     const std::size_t first = kRateCycles - static_cast<std::size_t>(n);
     const double span = static_cast<double>(n) / s.frequency_hz;
     out.impacts_per_s = static_cast<double>(landings_at.back() - landings_at[first]) / span;
-    out.flight_fraction = (flight_at.back() - flight_at[first]) / span;
+    // (clamped: the steps of a mass in flight all cycle long sum to the span only to rounding)
+    out.flight_fraction = std::clamp((flight_at.back() - flight_at[first]) / span, 0.0, 1.0);
     const long landed = landings_at.back() - landings_at[first];
     if (landed > 0) out.landing_angle_rad = (angle_at.back() - angle_at[first]) / static_cast<double>(landed);
     out.slip_speed_m_s = (slip_at.back() - slip_at[first]) / span;
