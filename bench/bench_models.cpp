@@ -115,5 +115,6 @@ BENCHMARK_CAPTURE(BM_Predict, shape_constant, std::string("shape-constant"));
 BENCHMARK_CAPTURE(BM_Predict, shape_depth, std::string("shape-depth"));
 BENCHMARK_CAPTURE(BM_Predict, ferrara_preti, std::string("ferrara-preti"));
 BENCHMARK_CAPTURE(BM_Predict, subasinghe_kelly, std::string("subasinghe-kelly"));
+BENCHMARK_CAPTURE(BM_Predict, shape_conveyed, std::string("shape-conveyed"));
 BENCHMARK(BM_SweepWithPartition)->Arg(10000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Fit4Params7Designs)->Arg(0)->Arg(1)->ArgName("leave_one_out")->Unit(benchmark::kMillisecond);

@@ -211,8 +211,10 @@ DomainCheck check_domain(const FitDomain& domain, const process_models::ModelEnt
                          const core::Feed& feed, int segments) {
   DomainCheck out;
   const auto point = domain_point(design, feed);
-  // Only a value no calibration design had can be unrepresented: the model is probed for those alone
-  // (a sweep of 10,000 designs then costs one probe per design, not one per variable).
+  // Only a value no calibration design had can be unrepresented, and only for a variable the fit did not
+  // find the model responding to (a term of the model, found at the fit's first design, stays one): the
+  // model is probed for those alone, so a sweep of 10,000 designs of a model with a term for every
+  // variable costs no probe, and otherwise one probe per design and such variable.
   std::optional<core::PassingResult> base;
   bool outside = false, unrepresented = false;
   for (const auto& v : domain.variables) {
@@ -228,7 +230,7 @@ DomainCheck check_domain(const FitDomain& domain, const process_models::ModelEnt
     if (x < v.min && !same(x, v.min)) c.excess = x - v.min;
     c.excess_spans = c.excess == 0 ? 0 : span > 0 ? c.excess / span : std::copysign(INFINITY, c.excess);
     bool represented = true;
-    if (!seen) {
+    if (!seen && !v.represented) {
       if (!base) base = model.predict(design, feed, theta, segments);
       represented = responds(model, theta, design, feed, segments, *base, i);
     }

@@ -89,8 +89,8 @@ double nearest_design_spans(const FitDomain& domain, const std::vector<std::pair
 /// The point of calibration design `j` of `domain` (its recorded values), as domain_point gives it.
 std::vector<std::pair<std::string, double>> design_point(const FitDomain& domain, std::size_t j);
 
-/// Where (design, feed) lies against `domain` for `model` at `theta` (represented is measured here,
-/// around this design).
+/// Where (design, feed) lies against `domain` for `model` at `theta` (a variable the fit found represented
+/// stays so; for the others, represented is measured here, around this design).
 DomainCheck check_domain(const FitDomain& domain, const process_models::ModelEntry& model,
                          std::span<const double> theta, const core::ScreenDesign& design,
                          const core::Feed& feed, int segments);
