@@ -80,8 +80,8 @@ def test_ctrl_c_in_a_real_process(exe, tiny, tmp_path):
                             text=True, env=os.environ.copy())
     assert proc.stdout.readline().strip() == "running"
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert "KeyboardInterrupt" in err
+    out_text, err = proc.communicate(timeout=60)
+    assert "KeyboardInterrupt" in err, (proc.returncode, out_text[-200:], err[-500:])
     cut = sift.last_checkpoint_time(out)
     assert 0.1 <= cut < 20
     # the command line resumes what Python left

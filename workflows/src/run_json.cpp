@@ -111,26 +111,24 @@ nlohmann::json run_json(const core::RunData& r) {
         {"attempts_per_m_ci_low", number(a.attempts_per_m_ci_low)},
         {"attempts_per_m_ci_high", number(a.attempts_per_m_ci_high)},
         {"mean_residence_time_s", number(a.mean_residence_time_s)},
-        {"landings", a.landing.attempts},
-        {"landing_passes", a.landing.passes},
-        {"p_landing", number(a.landing.p)},
-        {"p_landing_ci_low", number(a.landing.p_ci_low)},
-        {"p_landing_ci_high", number(a.landing.p_ci_high)},
-        {"landings_per_m", number(a.landing.per_m)},
-        {"landings_per_m_ci_low", number(a.landing.per_m_ci_low)},
-        {"landings_per_m_ci_high", number(a.landing.per_m_ci_high)},
-        {"crossings", a.crossing.attempts},
-        {"crossing_passes", a.crossing.passes},
-        {"p_crossing", number(a.crossing.p)},
-        {"p_crossing_ci_low", number(a.crossing.p_ci_low)},
-        {"p_crossing_ci_high", number(a.crossing.p_ci_high)},
-        {"crossings_per_m", number(a.crossing.per_m)},
-        {"crossings_per_m_ci_low", number(a.crossing.per_m_ci_low)},
-        {"crossings_per_m_ci_high", number(a.crossing.per_m_ci_high)},
         {"along_deck_fraction", along},
         {"attempts_per_m_by_segment",
          k < r.bed.attempts_per_m.size() ? numbers(r.bed.attempts_per_m[k]) : nlohmann::json::array()},
     });
+    // The attempts by kind (docs/physics.md, "Landings and crossings"): landings, landing_passes,
+    // p_landing(_ci_low/high), landings_per_m(_ci_low/high), and the same for crossings.
+    for (const auto& [ks, name] :
+         {std::pair{&a.landing, std::string("landing")}, {&a.crossing, "crossing"}}) {
+      auto& c = classes.back();
+      c[name + "s"] = ks->attempts;
+      c[name + "_passes"] = ks->passes;
+      c["p_" + name] = number(ks->p);
+      c["p_" + name + "_ci_low"] = number(ks->p_ci_low);
+      c["p_" + name + "_ci_high"] = number(ks->p_ci_high);
+      c[name + "s_per_m"] = number(ks->per_m);
+      c[name + "s_per_m_ci_low"] = number(ks->per_m_ci_low);
+      c[name + "s_per_m_ci_high"] = number(ks->per_m_ci_high);
+    }
   }
   nlohmann::json summary = nlohmann::json::array();
   for (const auto& c : r.summary)
