@@ -76,8 +76,12 @@ def test_ctrl_c_in_a_real_process(exe, tiny, tmp_path):
         "    if x['time_s'] >= 0.1: print('running', flush=True)\n"
         f"sift.simulate({str(tiny)!r}, {str(out)!r}, threads=1, end_time=20, progress=p)\n"
     )
+    # SIGINT back to its default in the child: a shell ignores it in the commands it runs in the background
+    # (as a CI job may run this suite), and Python installs its KeyboardInterrupt handler only where SIGINT
+    # is not ignored at startup, as it is not for a program run from a terminal.
     proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=os.environ.copy())
+                            text=True, env=os.environ.copy(),
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.stdout.readline().strip() == "running"
     proc.send_signal(signal.SIGINT)
     out_text, err = proc.communicate(timeout=60)
