@@ -215,7 +215,8 @@ TEST(ConveyedScreen, ALandingSeesTheSlotsOrientationAsLongAsItsBedIsOnThePlate) 
     const auto seen = landing_view(slot, Model::bed(params));
     const double fs = (1 - d / seen.aperture_x) * (1 - d / seen.aperture_y);
     const double expected =
-        seen.open_area() * std::pow(fs, 1.2 * std::pow(seen.shape_ratio(), -0.8 * (1 - path.flight_fraction)));
+        seen.open_area() *
+        std::pow(fs, 1.2 * std::pow(seen.shape_ratio(), -0.8 * (1 - path.flight_fraction)));
     EXPECT_NEAR(p.landing[4], expected, 1e-12) << amplitude;  // class 4: 3 mm
   }
 }
