@@ -103,7 +103,30 @@ struct Prediction {
   /// the distance in).
   std::optional<calibration::PredictionBands> total;
   const calibration::Discrepancy* discrepancy = nullptr;  // the fit's, with total
+  /// The model's attempts per metre and p per attempt per class, as a DEM run measures them (the keys of
+  /// `sift attempts --json`), for the models that have an attempt rate; each kind apart where the model
+  /// tells landings from crossings. Empty otherwise.
+  std::vector<double> attempts_per_m, p_per_attempt;
+  std::optional<process_models::AttemptKindPrediction> kinds;
 };
+
+/// The mechanism behind a prediction: what the model says a DEM run would count (Prediction's
+/// attempts_per_m, p_per_attempt, kinds).
+void add_attempts(Prediction& p, const process_models::ModelEntry& m, const std::vector<double>& theta,
+                  const core::Case& c, const core::ScreenDesign& design) {
+  if (m.attempt_kinds) {
+    p.kinds = m.attempt_kinds(design, c.feed, theta, c.run.segments);
+    const auto& k = *p.kinds;
+    for (std::size_t i = 0; i < k.p_landing.size(); ++i) {
+      p.attempts_per_m.push_back(k.landings_per_m[i] + k.crossings_per_m[i]);
+      p.p_per_attempt.push_back(process_models::mean_p_per_attempt(k, i));
+    }
+  } else if (m.attempts_per_m && m.probability) {
+    p.attempts_per_m = m.attempts_per_m(design, c.feed, theta, c.run.segments);
+    for (const auto& cl : c.feed.classes)
+      p.p_per_attempt.push_back(m.probability(design, cl.diameter, theta));
+  }
+}
 
 /// What a prediction needs of its fit beyond the parameters.
 struct FitContext {
@@ -130,6 +153,7 @@ Prediction predict(const process_models::ModelEntry& m, const std::vector<double
   if (with_bands && p.domain && fc.discrepancy.available())
     p.total = calibration::total_bands(p.bands, fc.discrepancy, p.domain->distance_spans);
   if (p.total) p.discrepancy = &fc.discrepancy;
+  if (with_bands) add_attempts(p, m, theta, c, design);
   return p;
 }
 
@@ -164,6 +188,18 @@ json result_json(const Prediction& p) {
     if (p.domain && k < p.domain->classes.size()) {
       cj["d_over_a"] = p.domain->classes[k].d_over_a;
       cj["in_domain"] = p.domain->classes[k].inside;
+    }
+    // Keys added 2026-12-25: the model's attempt statistics, named as `sift attempts --json` names the
+    // DEM's, so that the two compare key by key (docs/user-guide.md, "sift predict").
+    if (k < p.attempts_per_m.size()) {
+      cj["attempts_per_m"] = number(p.attempts_per_m[k]);
+      cj["p_per_attempt"] = number(p.p_per_attempt[k]);
+    }
+    if (p.kinds && k < p.kinds->p_landing.size()) {
+      cj["landings_per_m"] = number(p.kinds->landings_per_m[k]);
+      cj["p_landing"] = number(p.kinds->p_landing[k]);
+      cj["crossings_per_m"] = number(p.kinds->crossings_per_m[k]);
+      cj["p_crossing"] = number(p.kinds->p_crossing[k]);
     }
     classes.push_back(std::move(cj));
   }

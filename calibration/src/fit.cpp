@@ -11,6 +11,7 @@ namespace sift::calibration {
 namespace {
 
 using process_models::AttemptKindPrediction;
+using process_models::mean_p_per_attempt;
 using process_models::ModelEntry;
 
 /// Standard deviation of a binomial proportion with expected value mu out of n trials. The proportion
@@ -156,6 +157,11 @@ struct Problem {
                                                     : model.predict(dd.design, dd.feed, theta, dd.segments);
       std::vector<double> rates;  // the model's attempts per metre, when an observation asks for them
       std::optional<AttemptKindPrediction> kinds;  // and its attempts by kind
+      auto by_kind = [&]() -> const AttemptKindPrediction& {
+        if (!kinds) kinds = model.attempt_kinds(dd.design, dd.feed, theta, dd.segments);
+        return *kinds;
+      };
+      auto log_rate = [](double x) { return std::log(std::max(x, 1e-300)); };
       for (; next < obs.size() && obs[next].design == j; ++next) {
         const auto& o = obs[next];
         switch (o.kind) {
@@ -166,36 +172,31 @@ struct Problem {
             v[next] = pred.classes[o.cls].along_deck_fraction[o.segment];
             break;
           case Kind::kAttempt:
-            v[next] = model.probability(dd.design, dd.feed.classes[o.cls].diameter, theta);
+            // A model that tells the kinds apart gives p per attempt as the run measures it, passes over
+            // attempts of both kinds along the deck (with its frailty); the others, their law's p.
+            v[next] = model.attempt_kinds
+                          ? mean_p_per_attempt(by_kind(), o.cls)
+                          : model.probability(dd.design, dd.feed.classes[o.cls].diameter, theta);
             break;
           case Kind::kProbe:
             v[next] = model.single_particle(dd.design, dd.probe[o.cls].diameter, theta);
             break;
           case Kind::kAttemptRate:
             if (rates.empty()) rates = model.attempts_per_m(dd.design, dd.feed, theta, dd.segments);
-            v[next] = std::log(std::max(rates[o.cls], 1e-300));
+            v[next] = log_rate(rates[o.cls]);
             break;
           case Kind::kLandingP:
-          case Kind::kCrossingP:
-          case Kind::kLandingRate:
-          case Kind::kCrossingRate: {
-            if (!kinds) kinds = model.attempt_kinds(dd.design, dd.feed, theta, dd.segments);
-            switch (o.kind) {
-              case Kind::kLandingP:
-                v[next] = kinds->p_landing[o.cls];
-                break;
-              case Kind::kCrossingP:
-                v[next] = kinds->p_crossing[o.cls];
-                break;
-              case Kind::kLandingRate:
-                v[next] = std::log(std::max(kinds->landings_per_m[o.cls], 1e-300));
-                break;
-              default:
-                v[next] = std::log(std::max(kinds->crossings_per_m[o.cls], 1e-300));
-                break;
-            }
+            v[next] = by_kind().p_landing[o.cls];
             break;
-          }
+          case Kind::kCrossingP:
+            v[next] = by_kind().p_crossing[o.cls];
+            break;
+          case Kind::kLandingRate:
+            v[next] = log_rate(by_kind().landings_per_m[o.cls]);
+            break;
+          case Kind::kCrossingRate:
+            v[next] = log_rate(by_kind().crossings_per_m[o.cls]);
+            break;
         }
       }
     }

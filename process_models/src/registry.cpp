@@ -1,5 +1,7 @@
 #include "sift/process_models/registry.hpp"
 
+#include <limits>
+
 #include "sift/core/errors.hpp"
 #include "sift/process_models/conveyed_screen.hpp"
 #include "sift/process_models/screen_models.hpp"
@@ -28,6 +30,12 @@ ModelEntry kinetic_entry(std::string description) {
 }
 
 }  // namespace
+
+double mean_p_per_attempt(const AttemptKindPrediction& k, std::size_t i) {
+  const double n = k.landings_per_m[i] + k.crossings_per_m[i];
+  return n > 0 ? (k.landings_per_m[i] * k.p_landing[i] + k.crossings_per_m[i] * k.p_crossing[i]) / n
+               : std::numeric_limits<double>::quiet_NaN();
+}
 
 std::size_t ModelEntry::parameter_index(std::string_view parameter, const std::string& field) const {
   std::string names;

@@ -184,6 +184,32 @@ TEST_F(FitCli, PredictTotalBandAndOldFitsWithout) {
   EXPECT_NE(ot.out.find("no total band"), std::string::npos) << ot.out;
 }
 
+// The model's attempt statistics, under the names `sift attempts --json` gives the DEM's: the rate and p
+// per attempt for a model with an attempt rate, and each kind apart for shape-conveyed, whose kinds add up.
+TEST_F(FitCli, PredictGivesTheModelsAttemptsAsTheDemNamesThem) {
+  auto r = run_sift("predict --model exponent-constant --param exponent=1.5 --param attempts_per_m=40 " +
+                    path("design.toml") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto j = json::parse(r.out);
+  EXPECT_NEAR(j["classes"][0]["attempts_per_m"].get<double>(), 40.0, 1e-9);  // the constant rate
+  EXPECT_FALSE(j["classes"][0].contains("p_landing"));  // this model does not tell the kinds apart
+  r = run_sift("predict --model shape-conveyed " + path("design.toml") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  j = json::parse(r.out);
+  for (const auto& c : j["classes"]) {
+    if (c["p_per_attempt"].is_null()) continue;  // a class that never attempts
+    const double landings = c["landings_per_m"].get<double>(), crossings = c["crossings_per_m"].get<double>();
+    EXPECT_NEAR(c["attempts_per_m"].get<double>(), landings + crossings, 1e-9 * (landings + crossings));
+    const double mixed =
+        (landings * c["p_landing"].get<double>() + crossings * c["p_crossing"].get<double>()) /
+        (landings + crossings);
+    EXPECT_NEAR(c["p_per_attempt"].get<double>(), mixed, 1e-12);
+  }
+  // p per attempt falls with size (the shape law), and is 0 beyond the aperture.
+  EXPECT_GT(j["classes"][0]["p_per_attempt"].get<double>(), j["classes"][4]["p_per_attempt"].get<double>());
+  EXPECT_EQ(j["classes"][7]["p_per_attempt"].get<double>(), 0.0);
+}
+
 TEST_F(FitCli, PredictSweep) {
   const auto r = run_sift("predict --model exponent-constant --param exponent=1.5 " + path("design.toml") +
                           " --vary aperture_y_mm=3.5:10:5 --json");

@@ -30,6 +30,10 @@ using AttemptRateFn = std::vector<double> (*)(const core::ScreenDesign&, const c
 struct AttemptKindPrediction {
   std::vector<double> p_landing, p_crossing, landings_per_m, crossings_per_m;
 };
+/// Class i's p per attempt over both kinds, as a DEM run measures it: the kinds' p weighted by their
+/// rates (NaN where the class makes no attempt).
+double mean_p_per_attempt(const AttemptKindPrediction& k, std::size_t i);
+
 using AttemptKindFn = AttemptKindPrediction (*)(const core::ScreenDesign&, const core::Feed&,
                                                 std::span<const double>, int segments);
 
