@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "sift/process_models/conveying.hpp"
+#include "sift/process_models/lanes.hpp"
 #include "sift/process_models/screen_models.hpp"
 
 namespace sift::process_models {
@@ -43,7 +44,23 @@ std::vector<ParameterDescriptor> bed_parameters() {
       {"size_exclusion", "-", 0.0, 10.0, d.size_exclusion,
        "g_0: the coarse attempt less than the fines even in a thin bed, rate x exp(-(g_0 + g L / (L + L_c)) "
        "(d/d_mean - 1))",
+       false},
+      {"frailty", "-", 0.0, 5.0, d.frailty,
+       "c: variance of a particle's own factor on its p per attempt (gamma, mean 1): the class's survival "
+       "(1 + c H)^(-1/c) of its cumulative hazard H, exp(-H) at c = 0",
+       false},
+      {"impact_exponent", "-", -1.0, 2.0, d.impact_exponent,
+       "e: a landing's p times (u / 0.3 m/s)^-e, u the conveying law's closing speed at landing (a hard "
+       "landing rebounds before it finds the hole)",
        false}};
+}
+
+double impact_factor(const ConveyingPath& path, const BedParameters& bed) {
+  constexpr double kReferenceSpeed = 0.3;  // m/s
+  // A landing slower than 1 mm/s is taken at 1 mm/s: the factor stays finite at a throw number of 1.
+  constexpr double kSlowest = 1e-3;
+  if (path.impacts_per_s <= 0 || bed.impact_exponent == 0) return 1.0;
+  return std::pow(std::max(path.impact_speed_m_s, kSlowest) / kReferenceSpeed, -bed.impact_exponent);
 }
 
 core::ScreenDesign landing_view(const core::ScreenDesign& design, const BedParameters& bed) {
@@ -130,7 +147,11 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
 
   // survival[i]: the fraction of class i still on the deck; the load is the feed rate times what is left
   // (a feed without a rate is a trickle: no load).
-  std::vector<double> survival(nc, 1.0), hazard_landing(nc), hazard_sliding(nc);
+  // With a frailty variance c > 0 each particle's p per attempt is scaled by its own a ~ Gamma(mean 1,
+  // variance c) (the DEM's life tables: the hazard falls with the attempt number), so the class's survival
+  // is E[exp(-a H)] = (1 + c H)^(-1/c) of its cumulative hazard H per unit a (frailty_survival).
+  std::vector<double> survival(nc, 1.0), cumulative_hazard(nc, 0.0), hazard_landing(nc), hazard_sliding(nc);
+  auto survival_of = [&bed](double h) { return frailty_survival(h, bed.frailty, 1.0); };
   auto unit_hazard = [](double pk) { return -std::log1p(-std::min(pk, 1.0 - 1e-12)); };  // -ln(1 - p)
   for (std::size_t i = 0; i < nc; ++i) {
     hazard_landing[i] = unit_hazard(p.landing[i]);
@@ -178,6 +199,9 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
   };
   double v = 0;
   std::vector<double> start(nc), attempts_sum(nc, 0.0), landings_sum(nc, 0.0), travel_sum(nc, 0.0);
+  // Passes and unit-frailty hazard over the attempts made, for each class's p per attempt as a DEM run
+  // measures it: passes / attempts = p x E[a S_a] / E[S_a] summed along the deck (1 without frailty).
+  std::vector<double> passing_sum(nc, 0.0), hazard_sum(nc, 0.0);
   for (std::size_t s = 0; s + 1 < at.size(); ++s) {
     const double dy = at[s + 1] - at[s];
     if (dy <= 0) continue;
@@ -187,25 +211,34 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
     if (s % kSubSteps == 0) record(s / kSubSteps, v, load);
     // Midpoint rule: the step takes the rates of the bed its first half leaves (second order in the
     // step, where the load falls fast near the feed).
-    start = survival;
-    for (std::size_t i = 0; i < nc; ++i) survival[i] *= std::exp(-0.5 * hazard[i] * dy);
+    start = cumulative_hazard;
+    for (std::size_t i = 0; i < nc; ++i) survival[i] = survival_of(start[i] + 0.5 * hazard[i] * dy);
     rates(v);
     for (std::size_t i = 0; i < nc; ++i) {  // at the midpoint, as the step's rates
       attempts_sum[i] += lambda[i] * survival[i] * dy;
       landings_sum[i] += lambda_landing[i] * survival[i] * dy;
       travel_sum[i] += survival[i] * dy;
+      // E[a exp(-a H)] = S / (1 + c H) for the gamma frailty
+      passing_sum[i] +=
+          hazard[i] * survival[i] / (1.0 + bed.frailty * (start[i] + 0.5 * hazard[i] * dy)) * dy;
+      hazard_sum[i] += hazard[i] * survival[i] * dy;
     }
-    for (std::size_t i = 0; i < nc; ++i) survival[i] = start[i] * std::exp(-hazard[i] * dy);
+    for (std::size_t i = 0; i < nc; ++i) {
+      cumulative_hazard[i] = start[i] + hazard[i] * dy;
+      survival[i] = survival_of(cumulative_hazard[i]);
+    }
   }
   if (v > 0) record(nb - 1, v, rates(v));
   out.mean_attempts_per_m.resize(nc);
   out.mean_landings_per_m.resize(nc);
   out.mean_crossings_per_m.resize(nc);
+  out.frailty_ratio.resize(nc);
   for (std::size_t i = 0; i < nc; ++i) {
     const double travel = travel_sum[i] > 0 ? travel_sum[i] : std::numeric_limits<double>::quiet_NaN();
     out.mean_attempts_per_m[i] = attempts_sum[i] / travel;
     out.mean_landings_per_m[i] = landings_sum[i] / travel;
     out.mean_crossings_per_m[i] = (attempts_sum[i] - landings_sum[i]) / travel;
+    out.frailty_ratio[i] = hazard_sum[i] > 0 ? passing_sum[i] / hazard_sum[i] : 1.0;
   }
   return out;
 }

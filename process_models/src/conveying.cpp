@@ -65,8 +65,9 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
   std::array<long, kRateCycles + 1> landings_at{};
   std::array<double, kRateCycles + 1> flight_at{};        // and the time in flight
   std::array<double, kRateCycles + 1> angle_at{};         // and the sum of the landings' approach angles
+  std::array<double, kRateCycles + 1> closing_at{};       // and of their closing speeds
   std::array<double, kRateCycles + 1> slip_at{}, y_at{};  // and the slip on the plate, and the position
-  double angle_sum = 0, slip = 0;
+  double angle_sum = 0, closing_sum = 0, slip = 0;
   long landings = 0, cycles = 0;
   // A landing counts as an impact when its flight lasted at least 1/32 of a cycle (a guard against a
   // flight of a step or two; the shortest flights of a thrown bed are longer, a tenth of a cycle at a
@@ -89,6 +90,8 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
       flight_at.back() = flight_time;
       std::rotate(angle_at.begin(), angle_at.begin() + 1, angle_at.end());
       angle_at.back() = angle_sum;
+      std::rotate(closing_at.begin(), closing_at.begin() + 1, closing_at.end());
+      closing_at.back() = closing_sum;
       std::rotate(slip_at.begin(), slip_at.begin() + 1, slip_at.end());
       slip_at.back() = slip;
       std::rotate(y_at.begin(), y_at.begin() + 1, y_at.end());
@@ -149,6 +152,7 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
         if (flight_steps >= kImpactFlightSteps) {
           ++landings;
           angle_sum += std::atan2(std::abs(u), jn);  // to the deck normal, in the flow plane
+          closing_sum += jn;
         }
       }
     }
@@ -176,7 +180,10 @@ ConveyingPath convey(const core::ScreenDesign& s, double friction, std::span<con
     // (clamped: the steps of a mass in flight all cycle long sum to the span only to rounding)
     out.flight_fraction = std::clamp((flight_at.back() - flight_at[first]) / span, 0.0, 1.0);
     const long landed = landings_at.back() - landings_at[first];
-    if (landed > 0) out.landing_angle_rad = (angle_at.back() - angle_at[first]) / static_cast<double>(landed);
+    if (landed > 0) {
+      out.landing_angle_rad = (angle_at.back() - angle_at[first]) / static_cast<double>(landed);
+      out.impact_speed_m_s = (closing_at.back() - closing_at[first]) / static_cast<double>(landed);
+    }
     out.slip_speed_m_s = (slip_at.back() - slip_at[first]) / span;
     out.cycle_speed_m_s = (y_at.back() - y_at[first]) / span;
   } else if (t > 0) {

@@ -447,7 +447,9 @@ def conveying_motion(amplitude_mm, frequency_hz, angle_deg, incline_deg, frictio
     """The conveying law's motion, as `conveying_speed` runs it: a dict of `speed_m_s`, `impacts_per_s`
     (landings per second over the last whole cycles: the frequency while the mass is thrown once a cycle,
     fewer beyond the normal throw number sqrt(1 + pi^2) = 3.30, 0 when it never leaves the plate),
-    `flight_fraction` (of the time in the air over those cycles) and `normal_throw_number`."""
+    `flight_fraction` (of the time in the air over those cycles), `impact_speed_m_s` (the landings' mean
+    closing speed along the deck normal, 0 when it never lands), `landing_angle_deg`, `slip_per_m` and
+    `normal_throw_number`."""
     return dict(_sift.conveying_motion(float(amplitude_mm), float(frequency_hz), float(angle_deg),
                                        float(incline_deg), float(friction), float(distance_m)))
 

@@ -237,6 +237,7 @@ py::dict conveying_motion(double amplitude_mm, double frequency_hz, double angle
   d["impacts_per_s"] = path.impacts_per_s;
   d["flight_fraction"] = path.flight_fraction;
   d["landing_angle_deg"] = path.landing_angle_rad * 180.0 / std::numbers::pi;
+  d["impact_speed_m_s"] = path.impact_speed_m_s;
   d["slip_per_m"] = path.cycle_speed_m_s > 0 ? path.slip_speed_m_s / path.cycle_speed_m_s : 0.0;
   d["normal_throw_number"] = process_models::normal_throw_number(s);
   return d;

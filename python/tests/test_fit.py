@@ -163,5 +163,8 @@ def test_conveying_motion_lands_once_a_cycle_and_never_below_a_throw_of_one():
     assert base["impacts_per_s"] == 20.0  # thrown once a cycle (1 < throw number < 4.6)
     assert 0 < base["flight_fraction"] < 1
     assert 0 < base["landing_angle_deg"] < 90
+    # a longer flight lands harder: twice the stroke, a larger closing speed
+    assert 0 < base["impact_speed_m_s"] < sift.conveying_motion(2.0, 20, 45, 15)["impact_speed_m_s"]
     still = sift.conveying_motion(0.5, 20, 45, 15)  # throw number 0.59: it rides the plate
     assert still["impacts_per_s"] == 0.0 and still["flight_fraction"] == 0.0
+    assert still["impact_speed_m_s"] == 0.0

@@ -147,6 +147,13 @@ TEST(Conveying, FlightAndImpactsOfAPlasticMassAreTheClosedForm) {
     for (int k = 0; k < 100; ++k) (gap(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
     return (lo - phi0) / (2 * std::numbers::pi);
   };
+  // The closing speed at the landing phase phi_1 = phi_0 + 2 pi x flight: the plate's normal speed
+  // Gamma cos(phi_1) less the mass's, Gamma cos(phi_0) - (phi_1 - phi_0), in units of g cos(alpha) / w.
+  auto closing_speed = [&](double gamma) {
+    const double phi0 = std::asin(1 / gamma), x = 2 * std::numbers::pi * flight_fraction(gamma);
+    const double w = 2 * std::numbers::pi * s.frequency_hz;
+    return (gamma * std::cos(phi0 + x) - gamma * std::cos(phi0) + x) * 9.81 * std::cos(s.incline_rad) / w;
+  };
   const auto still = with_throw(0.8);
   EXPECT_EQ(still.impacts_per_s, 0.0);
   EXPECT_EQ(still.flight_fraction, 0.0);
@@ -157,7 +164,14 @@ TEST(Conveying, FlightAndImpactsOfAPlasticMassAreTheClosedForm) {
     // (it grazes: the mass leaves the plate at zero relative speed and acceleration, so the stepped mass
     // separates late; 2.6 steps late at 1.18, under 2 from 1.5 up).
     EXPECT_NEAR(path.flight_fraction, flight_fraction(gamma), 3.0 / 128) << gamma;
+    // The same three steps of phase, at the largest relative acceleration the two can have, (Gamma + 1)
+    // g cos(alpha), bound the closing speed's error.
+    const double w = 2 * std::numbers::pi * s.frequency_hz;
+    const double step_speed = (gamma + 1) * 9.81 * std::cos(s.incline_rad) / w * 2 * std::numbers::pi / 128;
+    EXPECT_NEAR(path.impact_speed_m_s, closing_speed(gamma), 3 * step_speed) << gamma;
+    EXPECT_GT(path.impact_speed_m_s, 0.0) << gamma;
   }
+  EXPECT_EQ(still.impact_speed_m_s, 0.0);
   EXPECT_DOUBLE_EQ(with_throw(4.0).impacts_per_s, 20.0);  // flights a cycle long, once a cycle
   EXPECT_NEAR(with_throw(4.0).flight_fraction, 1.0, 3.0 / 128);
   EXPECT_LT(with_throw(5.0).impacts_per_s, 20.0);  // period doubled: fewer landings than cycles
@@ -219,6 +233,50 @@ TEST(ConveyedScreen, ALandingSeesTheSlotsOrientationAsLongAsItsBedIsOnThePlate) 
         std::pow(fs, 1.2 * std::pow(seen.shape_ratio(), -0.8 * (1 - path.flight_fraction)));
     EXPECT_NEAR(p.landing[4], expected, 1e-12) << amplitude;  // class 4: 3 mm
   }
+}
+
+TEST(ConveyedScreen, FrailtyMixesTheSurvivalOverParticlesAndLowersTheMeasuredP) {
+  // In a trickle with every size alike the hazard per metre does not depend on what has passed, so the
+  // cumulative hazard H at the deck's end is -ln(S) of the homogeneous march, and a gamma frailty of
+  // variance c leaves (1 + c H)^(-1/c) of the class. A DEM run's p per attempt (passes over attempts) is
+  // then p (1 - S_c) / (integral of S_c over H) = p (1 - S_c) (c - 1) / ((1 + c H)^(1 - 1/c) - 1), below p.
+  const auto s = base();
+  const core::Feed trickle = feed(1e-9);
+  const AttemptProbabilities p{std::vector<double>(8, 0.05), std::vector<double>(8, 0.05)};
+  BedParameters bed;
+  bed.size_exclusion = 0;
+  bed.coarse_exclusion = 0;
+  const auto plain = conveyed_bed(s, trickle, p, bed, 10);
+  bed.frailty = 0.6;
+  const auto mixed = conveyed_bed(s, trickle, p, bed, 10);
+  const std::size_t nb = plain.travelled.size();
+  const double h = -std::log(plain.cumulative[nb - 1] > 0 ? 1.0 - plain.cumulative[nb - 1] : 1.0);
+  ASSERT_GT(h, 0.5);  // enough passes for the frailty to matter
+  const double c = bed.frailty, s_c = std::pow(1.0 + c * h, -1.0 / c);
+  EXPECT_NEAR(1.0 - mixed.cumulative[nb - 1], s_c, 1e-9);
+  EXPECT_DOUBLE_EQ(plain.frailty_ratio[0], 1.0);
+  const double ratio = (1.0 - s_c) * (c - 1.0) / (std::pow(1.0 + c * h, 1.0 - 1.0 / c) - 1.0);
+  // The march's midpoint sums against the closed form: within 1e-3 (4 sub-steps a segment).
+  EXPECT_NEAR(mixed.frailty_ratio[0], ratio, 1e-3 * ratio);
+  EXPECT_LT(mixed.frailty_ratio[0], 0.9);
+}
+
+TEST(ConveyedScreen, AHardLandingPassesLessPerAttempt) {
+  // The impact factor (u / 0.3 m/s)^-e on a landing's p, u the law's closing speed at landing.
+  auto s = base();
+  BedParameters bed;
+  bed.impact_exponent = 0.4;
+  const auto soft = deck_path(s, bed);
+  s.amplitude = 2.5e-3;  // throw number 2.9: a longer flight, a harder landing
+  const auto hard = deck_path(s, bed);
+  ASSERT_GT(hard.impact_speed_m_s, soft.impact_speed_m_s);
+  EXPECT_NEAR(impact_factor(soft, bed), std::pow(soft.impact_speed_m_s / 0.3, -0.4), 1e-12);
+  EXPECT_GT(impact_factor(soft, bed), impact_factor(hard, bed));
+  bed.impact_exponent = 0;
+  EXPECT_EQ(impact_factor(hard, bed), 1.0);
+  s.amplitude = 0.6e-3;  // never thrown: no landing to weight
+  bed.impact_exponent = 0.4;
+  EXPECT_EQ(impact_factor(deck_path(s, bed), bed), 1.0);
 }
 
 TEST(ConveyedScreen, PassingRespondsToHowTheScreenIsRun) {

@@ -21,7 +21,8 @@
 //     slide into); each class's hazard per metre is the sum over both kinds of -lambda ln(1 - p), the class
 //     flows marched down the deck (the load falls as the fines pass).
 // Parameters: the law's, then bed_friction, attempts_per_impact, crowding_load, coarse_exclusion,
-// sliding_attempts, friction_per_tan_incline, approach_per_incline, size_exclusion.
+// sliding_attempts, friction_per_tan_incline, approach_per_incline, size_exclusion, frailty, impact_exponent.
+#include <algorithm>
 #include <span>
 #include <string>
 #include <vector>
@@ -45,7 +46,16 @@ struct BedParameters {
   double friction_per_tan_incline = 0.75;  // the effective friction's rise with tan(incline)
   double approach_per_incline = 0.3;       // a landing's approach angle to the deck normal over the incline
   double size_exclusion = 0.5;             // g_0: the coarse attempt less even in a thin bed
+  double frailty = 0;                      // c: variance of each particle's factor on its p per attempt
+  double impact_exponent = 0;              // e: a landing's p x (closing speed / 0.3 m/s)^-e
 };
+
+/// A landing's p relative to the law's on the hole it sees: (u / u_ref)^-e, u the conveying law's closing
+/// speed at landing (ConveyingPath::impact_speed_m_s) and u_ref = 0.3 m/s, the middle of the
+/// operating-space study's range (docs/models.md, "Operating conditions": a hard landing rebounds off the
+/// rim and the bars before it finds the hole, a soft one stays on the plate and rolls into it). 1 where the
+/// law never lands (no landings to weight).
+double impact_factor(const ConveyingPath& path, const BedParameters& bed);
 
 /// The deck as a landing particle sees it (docs/models.md, "Operating conditions"): a particle that falls
 /// onto a deck inclined at alpha approaches it at theta = approach_per_incline x alpha to its normal, so
@@ -101,6 +111,9 @@ struct ConveyedBed {
   /// The same for each kind of attempt: landings, and holes crossed on the plate (they add up to
   /// mean_attempts_per_m).
   std::vector<double> mean_landings_per_m, mean_crossings_per_m;
+  /// Per class, a DEM run's p per attempt over the p of a particle of mean frailty: passes over attempts
+  /// along the deck, 1 without frailty, below 1 with it (the survivors are the particles that pass less).
+  std::vector<double> frailty_ratio;
 };
 
 /// The conveying law's path at the march's positions (`at`, m travelled from the feed point: a few
@@ -122,36 +135,50 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
                          const AttemptProbabilities& p, const BedParameters& bed, int segments);
 
 /// The screen model: Probability gives p per attempt, the bed the attempts.
+/// The most a landing's p can be once its impact factor raises it (the hazard -ln(1 - p) stays finite).
+inline constexpr double kMaxLandingP = 0.95;
+
 template <class Probability>
 struct ConveyedScreen {
   static constexpr std::size_t kBed = Probability::kParameterCount;
-  static constexpr std::size_t kParameterCount = kBed + 8;
+  static constexpr std::size_t kParameterCount = kBed + 10;
   static std::string name() { return std::string(Probability::kName) + "-conveyed"; }
   static std::vector<ParameterDescriptor> parameters() {
     return concat(Probability::parameters(), bed_parameters());
   }
   /// p per attempt as the DEM counts it: landings and crossings together (mean_attempt_probability).
   static double probability(const core::ScreenDesign& s, double d, std::span<const double> params) {
+    return thin_bed_probability(s, d, params, true);
+  }
+  /// One sphere alone on the deck: the same without the impact factor, which is a bed's (its soft landings
+  /// roll on into a hole within the attempt, so that a bed's p per attempt may exceed the open area, as
+  /// the DEM's fines do at a low throw), as the bed-* models' single-particle law leaves out their bed
+  /// ratio.
+  static double single_particle_probability(const core::ScreenDesign& s, double d,
+                                            std::span<const double> params) {
+    return thin_bed_probability(s, d, params, false);
+  }
+  static double thin_bed_probability(const core::ScreenDesign& s, double d, std::span<const double> params,
+                                     bool with_impact) {
     const auto law = params.first(Probability::kParameterCount);
     const BedParameters b = bed(params);
     const ConveyingPath path = deck_path(s, b);
+    const double impact = with_impact ? impact_factor(path, b) : 1.0;
     return mean_attempt_probability(
-        s, b, path, landing_probability(landing_view(s, b), d, law, 1.0 - path.flight_fraction),
+        s, b, path, landing_probability(landing_view(s, b), d, law, 1.0 - path.flight_fraction, impact),
         Probability::probability(s, d, law));
-  }
-  static double single_particle_probability(const core::ScreenDesign& s, double d,
-                                            std::span<const double> params) {
-    return probability(s, d, params);
   }
   /// A landing's p: the law on the deck as the landing sees it, its orientation term weighted by the
   /// bed's share of the time on the plate, `on_plate` = 1 - phi (0 where the hole is shut).
   static double landing_probability(const core::ScreenDesign& seen, double d, std::span<const double> law,
-                                    double on_plate) {
-    return seen.aperture_y > 0 ? Probability::oriented_probability(seen, d, law, on_plate) : 0.0;
+                                    double on_plate, double impact = 1.0) {
+    return seen.aperture_y > 0
+               ? std::min(kMaxLandingP, impact * Probability::oriented_probability(seen, d, law, on_plate))
+               : 0.0;
   }
   static BedParameters bed(std::span<const double> params) {
-    return {params[kBed],     params[kBed + 1], params[kBed + 2], params[kBed + 3],
-            params[kBed + 4], params[kBed + 5], params[kBed + 6], params[kBed + 7]};
+    return {params[kBed],     params[kBed + 1], params[kBed + 2], params[kBed + 3], params[kBed + 4],
+            params[kBed + 5], params[kBed + 6], params[kBed + 7], params[kBed + 8], params[kBed + 9]};
   }
   static core::PassingResult predict(const core::ScreenDesign& design, const core::Feed& feed,
                                      std::span<const double> params, int segments);
@@ -175,6 +202,10 @@ struct ConveyedScreen {
                                              std::span<const double> params, int segments) {
     AttemptProbabilities p;
     ConveyedBed c = march(design, feed, params, segments, &p);
+    for (std::size_t i = 0; i < p.landing.size(); ++i) {  // as the DEM measures them: over the attempts made
+      p.landing[i] *= c.frailty_ratio[i];
+      p.sliding[i] *= c.frailty_ratio[i];
+    }
     return {std::move(p.landing), std::move(p.sliding), std::move(c.mean_landings_per_m),
             std::move(c.mean_crossings_per_m)};
   }
@@ -182,10 +213,12 @@ struct ConveyedScreen {
   static AttemptProbabilities probabilities(const core::ScreenDesign& design, const core::Feed& feed,
                                             std::span<const double> params, const ConveyingPath& path) {
     const auto law = params.first(Probability::kParameterCount);
-    const core::ScreenDesign seen = landing_view(design, bed(params));
+    const BedParameters b = bed(params);
+    const core::ScreenDesign seen = landing_view(design, b);
+    const double impact = impact_factor(path, b);
     AttemptProbabilities p;
     for (const auto& c : feed.classes) {
-      p.landing.push_back(landing_probability(seen, c.diameter, law, 1.0 - path.flight_fraction));
+      p.landing.push_back(landing_probability(seen, c.diameter, law, 1.0 - path.flight_fraction, impact));
       p.sliding.push_back(Probability::probability(design, c.diameter, law));
     }
     return p;

@@ -29,6 +29,10 @@ struct ConveyingPath {
   /// relative to the plate, over the same cycles (0 when it never lands): a steeper deck or a longer flight
   /// lands more obliquely.
   double landing_angle_rad = 0;
+  /// The landings' mean closing speed along the deck normal, relative to the plate (the normal speed the
+  /// plastic landing takes away), over the same cycles (0 when it never lands): near 0 at a normal throw
+  /// number just above 1, where the mass barely leaves the plate, and growing with the flight.
+  double impact_speed_m_s = 0;
   /// The mass's mean slip speed on the plate (the distance it slides relative to the plate, either way,
   /// per second, its flights counting as no slip) over the same cycles: the bed's speed for a mass that
   /// slides down a still deck, near 0 for one that is thrown and sticks between landings. A particle on
