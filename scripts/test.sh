@@ -69,7 +69,8 @@ fi
 # Sanitizers stop the process at the first finding (-fno-sanitize-recover=all), so a finding fails its test.
 sanitizers=${SIFT_WITH_SANITIZERS:-1}
 
-# AddressSanitizer + UndefinedBehaviorSanitizer (and LeakSanitizer, part of ASan): the unit and e2e tests;
+# AddressSanitizer + UndefinedBehaviorSanitizer (and LeakSanitizer, part of ASan): the unit and e2e tests (not
+# the `heavy` fits, minutes each under ASan);
 # the e2e tests run the instrumented `sift`. SIFT_WITH_ASAN=0 skips it.
 if [[ "${SIFT_WITH_ASAN:-$sanitizers}" == "1" ]]; then
   asan_build=${SIFT_ASAN_BUILD_DIR:-build-asan}

@@ -31,6 +31,7 @@ struct FitOptions {
   bool p_attempt = false;
   bool attempts_per_m = false;
   bool attempt_kinds = false;
+  bool model_error = false;
   bool no_overall = false;
   bool no_leave_one_out = false;
   std::string global = "direct-l";
@@ -133,6 +134,7 @@ void run_fit(const FitOptions& o) {
   fo.terms.p_attempt = o.p_attempt;
   fo.terms.attempts_per_m = o.attempts_per_m;
   fo.terms.attempt_kinds = o.attempt_kinds;
+  fo.model_error = o.model_error;
   fo.leave_one_out = !o.no_leave_one_out;
   if (o.global == "direct-l") {
     fo.solver.global = calibration::GlobalAlgorithm::kDirectL;
@@ -177,6 +179,9 @@ void add_fit_command(CLI::App& app) {
   c->add_flag("--attempt-kinds", o->attempt_kinds,
               "also fit the DEM landings and crossings apart: each kind's p per attempt and attempts per "
               "metre per class, weighted by their intervals (runs that tell them apart)");
+  c->add_flag("--model-error", o->model_error,
+              "weight the overall passings by their binomial variance plus the model's own error, estimated "
+              "from the residuals (docs/models.md, \"Calibration\")");
   c->add_flag("--no-overall", o->no_overall, "leave the overall passing per class out of the objective");
   c->add_flag("--no-leave-one-out", o->no_leave_one_out, "skip the leave-one-design-out check");
   c->add_option("--global", o->global, "global stage: direct-l (default) or mlsl");

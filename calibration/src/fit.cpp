@@ -80,6 +80,9 @@ struct Problem {
   const ModelEntry& model;
   std::vector<const DesignData*> designs;
   std::vector<Observation> obs;
+  /// The model's own error on a passed fraction, as a variance added to every overall passing's binomial
+  /// one (FitOptions::model_error; 0: the binomial weights alone).
+  double model_error_var = 0;
 
   Problem(const ModelEntry& m, std::vector<const DesignData*> ds, const FitTerms& terms)
       : model(m), designs(std::move(ds)) {
@@ -217,22 +220,64 @@ struct Problem {
     for (std::size_t i = 0; i < obs.size(); ++i)
       if (binomial(obs[i].kind))
         obs[i].sigma = model_binomial_sigma(std::clamp(v[i], 0.0, 1.0), obs[i].trials, obs[i].dispersion);
+    if (model_error_var > 0)
+      for (auto& o : obs)
+        if (o.kind == Kind::kOverall) o.sigma = std::sqrt(o.sigma * o.sigma + model_error_var);
+  }
+
+  /// The model error's variance s^2 at theta by the method of moments: the s^2 >= 0 at which the overall
+  /// passings' sum of (observed - model)^2 / (binomial variance + s^2) equals their count less their share
+  /// of the k parameters (0 where the binomial variances alone explain the residuals). Sets the weights.
+  void estimate_model_error(std::span<const double> theta, std::size_t k) {
+    model_error_var = 0;
+    reweight(theta);  // binomial at the model
+    std::vector<double> v;
+    model_values(theta, v);
+    std::vector<double> r2, var;
+    for (std::size_t i = 0; i < obs.size(); ++i)
+      if (obs[i].kind == Kind::kOverall) {
+        r2.push_back((v[i] - obs[i].observed) * (v[i] - obs[i].observed));
+        var.push_back(obs[i].sigma * obs[i].sigma);
+      }
+    const double n = static_cast<double>(r2.size());
+    const double dof = n - static_cast<double>(k) * n / static_cast<double>(obs.size());
+    auto excess = [&](double s2) {
+      double q = 0;
+      for (std::size_t i = 0; i < r2.size(); ++i) q += r2[i] / (var[i] + s2);
+      return q - dof;
+    };
+    if (!(dof > 0) || excess(0.0) <= 0) return;
+    double lo = 0, hi = 1;  // a passed fraction's variance is at most 1/4
+    for (int it = 0; it < 100; ++it) (excess(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
+    model_error_var = hi;
+    reweight(theta);
   }
 };
 
 /// Weighted least squares with iterated binomial weights: a first (global, unless told otherwise) fit with
 /// weights from the data, then local refits with weights from the model until the parameters settle.
 Solution solve_reweighted(Problem& problem, std::span<const Bound> bounds, std::span<const double> start,
-                          const SolverOptions& options) {
+                          const SolverOptions& options, bool model_error = false) {
   const ResidualFn rf = [&problem](std::span<const double> t, std::vector<double>& r) {
     problem.residuals(t, r);
   };
   Solution sol = solve(bounds, rf, start, options);
+  if (model_error) {
+    // The binomial weights' fit gives the first estimate of the model's error; the search is run again
+    // (globally, where it was) under the weights it gives, whose optimum can lie in another basin.
+    problem.estimate_model_error(sol.theta, bounds.size());
+    Solution again = solve(bounds, rf, sol.theta, options);
+    again.evaluations += sol.evaluations;
+    sol = std::move(again);
+  }
   SolverOptions local = options;
   local.global = GlobalAlgorithm::kNone;
   // Three to five reweightings reach a relative change of 1e-6 on these problems; 8 bounds the cost.
   for (int it = 0; it < 8; ++it) {
-    problem.reweight(sol.theta);
+    if (model_error)
+      problem.estimate_model_error(sol.theta, bounds.size());
+    else
+      problem.reweight(sol.theta);
     Solution next = solve(bounds, rf, sol.theta, local);
     next.evaluations += sol.evaluations;
     double change = 0;
@@ -303,7 +348,7 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
     problem.residuals(t, r);
   };
   const auto start = model.defaults();
-  const Solution sol = solve_reweighted(problem, bounds, start, options.solver);
+  const Solution sol = solve_reweighted(problem, bounds, start, options.solver, options.model_error);
   const Uncertainty unc = estimate_uncertainty(bounds, rf, sol.theta);
 
   FitResult res;
@@ -314,6 +359,7 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
   res.n_points = unc.informative_points;
   res.dof = unc.dof;
   res.residual_variance = unc.residual_variance;
+  if (options.model_error) res.model_error = std::sqrt(problem.model_error_var);
   res.identifiable = unc.identifiable;
   res.evaluations = sol.evaluations;
   res.local_algorithm = sol.local_algorithm;
@@ -376,7 +422,7 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
         res.leave_one_out.push_back(std::move(loo));
         continue;
       }
-      loo.parameters = solve_reweighted(sub, bounds, sol.theta, local).theta;
+      loo.parameters = solve_reweighted(sub, bounds, sol.theta, local, options.model_error).theta;
       loo.classes = compare(model, loo.parameters, data[hold]);
       loo.rmse_percentage_points = rmse_pp(loo.classes);
       res.leave_one_out.push_back(std::move(loo));

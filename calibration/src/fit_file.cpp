@@ -99,6 +99,8 @@ json fit_to_json(const FitResult& fit) {
               {"n_points", fit.n_points},
               {"dof", fit.dof},
               {"residual_variance", number(fit.residual_variance)},
+              // key added 2026-12-25: the model error the weights carried (null: binomial weights alone)
+              {"model_error_percentage_points", number(100.0 * fit.model_error)},
               {"identifiable", fit.identifiable},
               {"terms", terms},
               {"evaluations", fit.evaluations},

@@ -35,6 +35,35 @@ struct Objective {
   std::vector<double> best_u;
   double best = std::numeric_limits<double>::infinity();
   int evaluations = 0;
+  /// While `recording`: the lowest points seen that lie apart from each other (at least kSeparation in
+  /// some scaled coordinate), best first, kKeep of them: the global stage's basins, to polish each.
+  static constexpr std::size_t kKeep = 4;
+  static constexpr double kSeparation = 0.1;
+  bool recording = false;
+  std::vector<std::pair<double, std::vector<double>>> basins;
+
+  void remember(double f, const std::vector<double>& u) {
+    auto near = [&](const std::vector<double>& v) {
+      for (std::size_t k = 0; k < u.size(); ++k)
+        if (std::abs(u[k] - v[k]) >= kSeparation) return false;
+      return true;
+    };
+    for (auto& [g, v] : basins)
+      if (near(v)) {
+        if (f < g) {
+          g = f;
+          v = u;
+        }
+        std::sort(basins.begin(), basins.end(),
+                  [](const auto& a, const auto& b) { return a.first < b.first; });
+        return;
+      }
+    if (basins.size() < kKeep || f < basins.back().first) {
+      if (basins.size() == kKeep) basins.pop_back();
+      basins.emplace_back(f, u);
+      std::sort(basins.begin(), basins.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    }
+  }
 
   double operator()(const std::vector<double>& u) {
     ++evaluations;
@@ -43,6 +72,7 @@ struct Objective {
     double s = 0;
     for (double x : r) s += x * x;
     if (!std::isfinite(s)) s = std::numeric_limits<double>::max();  // steer away, do not abort the search
+    if (recording) remember(s, u);
     if (s < best) {
       best = s;
       best_u = u;
@@ -87,7 +117,9 @@ Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::
       throw core::RuntimeFailure("least squares: parameter " + std::to_string(k) +
                                  " has an empty or invalid box");
   }
-  Objective obj{bounds, &residuals, std::vector<double>(n), {}, {}};
+  Objective obj{bounds, &residuals, std::vector<double>(n),
+                {},     {},         std::numeric_limits<double>::infinity(),
+                0,      false,      {}};
   std::vector<double> u0(n);
   for (std::size_t k = 0; k < n; ++k) u0[k] = to_scaled(bounds[k], start[k]);
   Solution sol;
@@ -114,11 +146,13 @@ Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::
     }
     std::vector<double> u = u0;
     double f = 0;
+    obj.recording = true;
     try {
       global.optimize(u, f);
     } catch (const std::exception&) {
       // a global stage that stops early still leaves its best point in obj
     }
+    obj.recording = false;
   }
   // BOBYQA models the objective by a quadratic, which suits a sum of squares; it needs n >= 2 in NLopt
   // and can fail on a degenerate model, so the simplex method SBPLX is the fallback.
@@ -138,6 +172,12 @@ Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::
   // dimensions (a correlated pair such as a friction and its slope with the incline): the start (the
   // model's defaults, physical values) is polished too, and the better of the two is kept.
   if (options.global != GlobalAlgorithm::kNone && global_best != u0) polish(u0);
+  // And the global stage's other basins (up to three more, apart from the best by a tenth of the box in
+  // some coordinate): with a dozen parameters the best sample of DIRECT-L is not always in the basin of
+  // the best optimum (the CSV round trip of shape-conveyed's thirteen parameters ends far from the truth
+  // from the best sample and from the start alone).
+  const auto basins = obj.basins;
+  for (std::size_t k = 1; k < basins.size(); ++k) polish(basins[k].second);
   sol.theta.resize(n);
   for (std::size_t k = 0; k < n; ++k) sol.theta[k] = to_physical(bounds[k], obj.best_u[k]);
   sol.ssr = obj.best;

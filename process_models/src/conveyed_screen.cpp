@@ -52,7 +52,11 @@ std::vector<ParameterDescriptor> bed_parameters() {
       {"impact_exponent", "-", -1.0, 2.0, d.impact_exponent,
        "e: a landing's p times (u / 0.3 m/s)^-e, u the conveying law's closing speed at landing (a hard "
        "landing rebounds before it finds the hole)",
-       false}};
+       false},
+      {"pressing_load", "kg/m2", 0.1, 1000.0, d.pressing_load,
+       "L_p: under a bed of load L the law's exponent is k e^(-L / L_p) (the bed's weight presses its "
+       "near-mesh particles through)",
+       true}};
 }
 
 double impact_factor(const ConveyingPath& path, const BedParameters& bed) {
@@ -138,6 +142,17 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
 ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
                          const AttemptProbabilities& p, const BedParameters& bed, int segments,
                          const MarchPath& march) {
+  const ProbabilitiesAtLoad constant = [&p](double, AttemptProbabilities& out) { out = p; };
+  return conveyed_bed(design, feed, constant, bed, segments, march);
+}
+
+double pressing_factor(double load_kg_m2, const BedParameters& bed) {
+  return std::exp(-std::max(load_kg_m2, 0.0) / bed.pressing_load);
+}
+
+ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
+                         const ProbabilitiesAtLoad& p_at, const BedParameters& bed, int segments,
+                         const MarchPath& march) {
   check_model_input(design, feed, segments);
   const std::size_t nc = feed.classes.size();
   const auto grid = deck_grid(design, feed, segments);
@@ -150,13 +165,10 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
   // With a frailty variance c > 0 each particle's p per attempt is scaled by its own a ~ Gamma(mean 1,
   // variance c) (the DEM's life tables: the hazard falls with the attempt number), so the class's survival
   // is E[exp(-a H)] = (1 + c H)^(-1/c) of its cumulative hazard H per unit a (frailty_survival).
-  std::vector<double> survival(nc, 1.0), cumulative_hazard(nc, 0.0), hazard_landing(nc), hazard_sliding(nc);
+  std::vector<double> survival(nc, 1.0), cumulative_hazard(nc, 0.0);
   auto survival_of = [&bed](double h) { return frailty_survival(h, bed.frailty, 1.0); };
   auto unit_hazard = [](double pk) { return -std::log1p(-std::min(pk, 1.0 - 1e-12)); };  // -ln(1 - p)
-  for (std::size_t i = 0; i < nc; ++i) {
-    hazard_landing[i] = unit_hazard(p.landing[i]);
-    hazard_sliding[i] = unit_hazard(p.sliding[i]);
-  }
+  AttemptProbabilities p;  // at the current step's load
   ConveyedBed out;
   out.travelled = grid.travelled;
   out.speed_m_s.assign(nb, std::numeric_limits<double>::quiet_NaN());
@@ -178,12 +190,13 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
     const AttemptRates free = thin_bed_attempt_rates(design, bed, v, path);
     const double crowd = 1.0 / (1.0 + load / bed.crowding_load);
     const double depth_weight = load / (load + bed.crowding_load);
+    p_at(load, p);
     for (std::size_t i = 0; i < nc; ++i) {
       const double rel = d_mean > 0 ? feed.classes[i].diameter / d_mean - 1.0 : 0.0;
       const double cut = crowd * std::exp(-(bed.size_exclusion + bed.coarse_exclusion * depth_weight) * rel);
       lambda[i] = (free.landing + free.sliding) * cut;
       lambda_landing[i] = free.landing * cut;
-      hazard[i] = (free.landing * hazard_landing[i] + free.sliding * hazard_sliding[i]) * cut;
+      hazard[i] = (free.landing * unit_hazard(p.landing[i]) + free.sliding * unit_hazard(p.sliding[i])) * cut;
     }
     return load;
   };
@@ -199,9 +212,10 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
   };
   double v = 0;
   std::vector<double> start(nc), attempts_sum(nc, 0.0), landings_sum(nc, 0.0), travel_sum(nc, 0.0);
-  // Passes and unit-frailty hazard over the attempts made, for each class's p per attempt as a DEM run
-  // measures it: passes / attempts = p x E[a S_a] / E[S_a] summed along the deck (1 without frailty).
-  std::vector<double> passing_sum(nc, 0.0), hazard_sum(nc, 0.0);
+  // Each kind's passes along the deck, for its p per attempt as a DEM run measures it (passes over
+  // attempts): the step's p times its attempts, times the survivors' mean frailty factor E[a S_a] / E[S_a]
+  // = 1 / (1 + c H) (to first order in p).
+  std::vector<double> landing_passes(nc, 0.0), crossing_passes(nc, 0.0);
   for (std::size_t s = 0; s + 1 < at.size(); ++s) {
     const double dy = at[s + 1] - at[s];
     if (dy <= 0) continue;
@@ -219,9 +233,9 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
       landings_sum[i] += lambda_landing[i] * survival[i] * dy;
       travel_sum[i] += survival[i] * dy;
       // E[a exp(-a H)] = S / (1 + c H) for the gamma frailty
-      passing_sum[i] +=
-          hazard[i] * survival[i] / (1.0 + bed.frailty * (start[i] + 0.5 * hazard[i] * dy)) * dy;
-      hazard_sum[i] += hazard[i] * survival[i] * dy;
+      const double w = survival[i] / (1.0 + bed.frailty * (start[i] + 0.5 * hazard[i] * dy)) * dy;
+      landing_passes[i] += lambda_landing[i] * p.landing[i] * w;
+      crossing_passes[i] += (lambda[i] - lambda_landing[i]) * p.sliding[i] * w;
     }
     for (std::size_t i = 0; i < nc; ++i) {
       cumulative_hazard[i] = start[i] + hazard[i] * dy;
@@ -232,13 +246,16 @@ ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& fee
   out.mean_attempts_per_m.resize(nc);
   out.mean_landings_per_m.resize(nc);
   out.mean_crossings_per_m.resize(nc);
-  out.frailty_ratio.resize(nc);
+  out.mean_p_landing.resize(nc);
+  out.mean_p_crossing.resize(nc);
   for (std::size_t i = 0; i < nc; ++i) {
     const double travel = travel_sum[i] > 0 ? travel_sum[i] : std::numeric_limits<double>::quiet_NaN();
     out.mean_attempts_per_m[i] = attempts_sum[i] / travel;
     out.mean_landings_per_m[i] = landings_sum[i] / travel;
     out.mean_crossings_per_m[i] = (attempts_sum[i] - landings_sum[i]) / travel;
-    out.frailty_ratio[i] = hazard_sum[i] > 0 ? passing_sum[i] / hazard_sum[i] : 1.0;
+    const double landings = landings_sum[i], crossings = attempts_sum[i] - landings_sum[i];
+    out.mean_p_landing[i] = landings > 0 ? landing_passes[i] / landings : p.landing[i];
+    out.mean_p_crossing[i] = crossings > 0 ? crossing_passes[i] / crossings : p.sliding[i];
   }
   return out;
 }

@@ -25,7 +25,10 @@ sift_add_test(test_domain test_domain.cpp LIBS sift_calibration LABELS unit)
 # Model discrepancy: total bands (parameter + discrepancy from leave-one-design-out) cover a wrong model.
 sift_add_test(test_discrepancy test_discrepancy.cpp LIBS sift_calibration LABELS unit)
 # Joint calibration on passings, p per attempt and attempts per metre: interval coverage on synthetic data.
-sift_add_test(test_joint_calibration test_joint_calibration.cpp LIBS sift_calibration sift_io LABELS unit)
+# Label `heavy`: in the default suite, not in the sanitizer builds (fits of thirteen parameters, about a
+# minute in Release and many under ASan). Its tests were labelled `long` by accident until 2026-12-25:
+# the coverage executable below registered the same test names, and ctest gave the names its label.
+sift_add_test(test_joint_calibration test_joint_calibration.cpp LIBS sift_calibration sift_io LABELS heavy)
 target_compile_definitions(test_joint_calibration PRIVATE SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The same with the 30-set coverage test (minutes): opt-in.
 sift_add_test(test_joint_coverage test_joint_calibration.cpp LIBS sift_calibration sift_io LABELS long)

@@ -246,6 +246,7 @@ TEST(ConveyedScreen, FrailtyMixesTheSurvivalOverParticlesAndLowersTheMeasuredP) 
   BedParameters bed;
   bed.size_exclusion = 0;
   bed.coarse_exclusion = 0;
+  bed.sliding_attempts = 0;  // landings only: the landings' p is the class's
   const auto plain = conveyed_bed(s, trickle, p, bed, 10);
   bed.frailty = 0.6;
   const auto mixed = conveyed_bed(s, trickle, p, bed, 10);
@@ -254,11 +255,35 @@ TEST(ConveyedScreen, FrailtyMixesTheSurvivalOverParticlesAndLowersTheMeasuredP) 
   ASSERT_GT(h, 0.5);  // enough passes for the frailty to matter
   const double c = bed.frailty, s_c = std::pow(1.0 + c * h, -1.0 / c);
   EXPECT_NEAR(1.0 - mixed.cumulative[nb - 1], s_c, 1e-9);
-  EXPECT_DOUBLE_EQ(plain.frailty_ratio[0], 1.0);
+  EXPECT_NEAR(plain.mean_p_landing[0], 0.05, 1e-12);
   const double ratio = (1.0 - s_c) * (c - 1.0) / (std::pow(1.0 + c * h, 1.0 - 1.0 / c) - 1.0);
   // The march's midpoint sums against the closed form: within 1e-3 (4 sub-steps a segment).
-  EXPECT_NEAR(mixed.frailty_ratio[0], ratio, 1e-3 * ratio);
-  EXPECT_LT(mixed.frailty_ratio[0], 0.9);
+  EXPECT_NEAR(mixed.mean_p_landing[0], 0.05 * ratio, 1e-3 * 0.05 * ratio);
+  EXPECT_LT(ratio, 0.9);
+}
+
+TEST(ConveyedScreen, ALoadedBedPressesItsNearMeshThrough) {
+  // Under a load L the law's exponent is k e^(-L / L_p): the p of every class at a load is the law's with
+  // that exponent, and a loaded bed's measured p of a near-mesh class rises with the pressing.
+  using Model = ConveyedScreen<ShapeProbability>;
+  const auto m = find_model("shape-conveyed");
+  auto params = default_values(m.parameters);
+  params[m.parameter_index("pressing_load", "test")] = 4.0;
+  const auto s = base();
+  const auto path = deck_path(s, Model::bed(params));
+  AttemptProbabilities loaded;
+  Model::fill_probabilities(s, feed(0.3), params, path, 2.0, loaded);
+  auto pressed = params;
+  pressed[0] *= std::exp(-0.5);
+  const auto thin = Model::probabilities(s, feed(0.3), pressed, path);
+  for (std::size_t i = 0; i < 8; ++i) {
+    EXPECT_DOUBLE_EQ(loaded.landing[i], thin.landing[i]) << i;
+    EXPECT_DOUBLE_EQ(loaded.sliding[i], thin.sliding[i]) << i;
+  }
+  EXPECT_NEAR(pressing_factor(2.0, Model::bed(params)), std::exp(-0.5), 1e-15);
+  const auto free = m.attempt_kinds(s, feed(0.3), default_values(m.parameters), 10);
+  const auto kinds = m.attempt_kinds(s, feed(0.3), params, 10);
+  EXPECT_GT(kinds.p_landing[5], free.p_landing[5]);  // 3.25 mm on 3.5 mm
 }
 
 TEST(ConveyedScreen, AHardLandingPassesLessPerAttempt) {

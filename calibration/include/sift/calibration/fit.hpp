@@ -2,6 +2,7 @@
 // Calibration of a process model to passings (DEM runs or measured), jointly over several designs with
 // shared parameters: weighted least squares with binomial weights, NLopt global + local search, standard
 // errors and t intervals, R^2 / RMSE / AIC, and a leave-one-design-out check.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ struct FitOptions {
   /// Learn the model discrepancy from the leave-one-design-out residuals (needs leave_one_out and at
   /// least three designs; calibration/discrepancy.hpp).
   bool discrepancy = true;
+  /// Weight the overall passings by their binomial variance plus the model's own error, a variance s^2
+  /// estimated from the fit's residuals by the method of moments and iterated with the weights (`sift fit
+  /// --model-error`; docs/models.md, "Calibration"). Without it a near-certain class (99.9 % of 3,000)
+  /// outweighs a near-mesh one a hundred times, which a model with an error of its own should not let it.
+  bool model_error = false;
 };
 
 struct ParameterEstimate {
@@ -67,6 +73,9 @@ struct FitResult {
   int n_points = 0;  // informative residuals (structural zeros, e.g. classes >= the aperture, left out)
   int dof = 0;       // n_points - k
   double residual_variance = 0;
+  /// The model error's standard deviation on a passed fraction (FitOptions::model_error), 0..1; NaN when
+  /// the fit did not estimate one.
+  double model_error = std::numeric_limits<double>::quiet_NaN();
   bool identifiable = true;
   int evaluations = 0;
   std::string local_algorithm;

@@ -21,8 +21,11 @@
 //     slide into); each class's hazard per metre is the sum over both kinds of -lambda ln(1 - p), the class
 //     flows marched down the deck (the load falls as the fines pass).
 // Parameters: the law's, then bed_friction, attempts_per_impact, crowding_load, coarse_exclusion,
-// sliding_attempts, friction_per_tan_incline, approach_per_incline, size_exclusion, frailty, impact_exponent.
+// sliding_attempts, friction_per_tan_incline, approach_per_incline, size_exclusion, frailty, impact_exponent,
+// pressing_load.
 #include <algorithm>
+#include <array>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -48,6 +51,7 @@ struct BedParameters {
   double size_exclusion = 0.5;             // g_0: the coarse attempt less even in a thin bed
   double frailty = 0;                      // c: variance of each particle's factor on its p per attempt
   double impact_exponent = 0;              // e: a landing's p x (closing speed / 0.3 m/s)^-e
+  double pressing_load = 1000;             // L_p, kg/m2: the law's exponent k e^(-L / L_p) under a load L
 };
 
 /// A landing's p relative to the law's on the hole it sees: (u / u_ref)^-e, u the conveying law's closing
@@ -76,6 +80,9 @@ struct AttemptProbabilities {
   std::vector<double> landing;  // a particle landing on the deck
   std::vector<double> sliding;  // one sliding over a hole
 };
+/// The p of each kind per class under a bed of load L (kg/m2), written into its second argument (sized to
+/// the feed's classes): the march asks for it at every step, as the load falls along the deck.
+using ProbabilitiesAtLoad = std::function<void(double load_kg_m2, AttemptProbabilities&)>;
 
 /// The two attempt rates of a thin bed (per metre, before crowding) where the bed moves at v: landings
 /// (the path's impacts per second over v, times attempts_per_impact) and holes crossed on the plate (the
@@ -111,9 +118,10 @@ struct ConveyedBed {
   /// The same for each kind of attempt: landings, and holes crossed on the plate (they add up to
   /// mean_attempts_per_m).
   std::vector<double> mean_landings_per_m, mean_crossings_per_m;
-  /// Per class, a DEM run's p per attempt over the p of a particle of mean frailty: passes over attempts
-  /// along the deck, 1 without frailty, below 1 with it (the survivors are the particles that pass less).
-  std::vector<double> frailty_ratio;
+  /// Per class, each kind's p per attempt as a DEM run measures it: its passes over its attempts along
+  /// the deck, the p at each step's load weighted by the step's attempts, and with a frailty by the
+  /// survivors' mean factor (below the p of a particle of mean frailty: those left pass less).
+  std::vector<double> mean_p_landing, mean_p_crossing;
 };
 
 /// The conveying law's path at the march's positions (`at`, m travelled from the feed point: a few
@@ -130,18 +138,27 @@ MarchPath march_path(const core::ScreenDesign& design, const core::Feed& feed, c
 ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
                          const AttemptProbabilities& p, const BedParameters& bed, int segments,
                          const MarchPath& march);
+/// The same with p that depends on the bed's load (`p_at`, asked at every step of the march).
+ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
+                         const ProbabilitiesAtLoad& p_at, const BedParameters& bed, int segments,
+                         const MarchPath& march);
 /// The same along its own march_path().
 ConveyedBed conveyed_bed(const core::ScreenDesign& design, const core::Feed& feed,
                          const AttemptProbabilities& p, const BedParameters& bed, int segments);
 
 /// The screen model: Probability gives p per attempt, the bed the attempts.
+/// The factor e^(-L / L_p) on the law's exponent under a bed of load L (kg/m2): the bed's weight presses
+/// its near-mesh particles through the holes, so that the size factor matters less in a deep bed
+/// (docs/models.md, "Operating conditions", item 7).
+double pressing_factor(double load_kg_m2, const BedParameters& bed);
+
 /// The most a landing's p can be once its impact factor raises it (the hazard -ln(1 - p) stays finite).
 inline constexpr double kMaxLandingP = 0.95;
 
 template <class Probability>
 struct ConveyedScreen {
   static constexpr std::size_t kBed = Probability::kParameterCount;
-  static constexpr std::size_t kParameterCount = kBed + 10;
+  static constexpr std::size_t kParameterCount = kBed + 11;
   static std::string name() { return std::string(Probability::kName) + "-conveyed"; }
   static std::vector<ParameterDescriptor> parameters() {
     return concat(Probability::parameters(), bed_parameters());
@@ -177,8 +194,9 @@ struct ConveyedScreen {
                : 0.0;
   }
   static BedParameters bed(std::span<const double> params) {
-    return {params[kBed],     params[kBed + 1], params[kBed + 2], params[kBed + 3], params[kBed + 4],
-            params[kBed + 5], params[kBed + 6], params[kBed + 7], params[kBed + 8], params[kBed + 9]};
+    return {params[kBed],     params[kBed + 1], params[kBed + 2], params[kBed + 3],
+            params[kBed + 4], params[kBed + 5], params[kBed + 6], params[kBed + 7],
+            params[kBed + 8], params[kBed + 9], params[kBed + 10]};
   }
   static core::PassingResult predict(const core::ScreenDesign& design, const core::Feed& feed,
                                      std::span<const double> params, int segments);
@@ -186,42 +204,49 @@ struct ConveyedScreen {
                                             std::span<const double> params, int segments) {
     return march(design, feed, params, segments).mean_attempts_per_m;
   }
-  /// The conveyed bed with the law's p of each kind (and those p, where asked for).
+  /// The conveyed bed with the law's p of each kind at the bed's load along the deck.
   static ConveyedBed march(const core::ScreenDesign& design, const core::Feed& feed,
-                           std::span<const double> params, int segments,
-                           AttemptProbabilities* probabilities_out = nullptr) {
+                           std::span<const double> params, int segments) {
     const BedParameters b = bed(params);
     const MarchPath path = march_path(design, feed, b, segments);
-    AttemptProbabilities p = probabilities(design, feed, params, path.path);
-    ConveyedBed c = conveyed_bed(design, feed, p, b, segments, path);
-    if (probabilities_out) *probabilities_out = std::move(p);
-    return c;
+    const auto p_at = [&](double load, AttemptProbabilities& p) {
+      fill_probabilities(design, feed, params, path.path, load, p);
+    };
+    return conveyed_bed(design, feed, ProbabilitiesAtLoad(p_at), b, segments, path);
   }
   /// Each kind's p and attempts per metre per class, as the DEM counts them apart.
   static AttemptKindPrediction attempt_kinds(const core::ScreenDesign& design, const core::Feed& feed,
                                              std::span<const double> params, int segments) {
-    AttemptProbabilities p;
-    ConveyedBed c = march(design, feed, params, segments, &p);
-    for (std::size_t i = 0; i < p.landing.size(); ++i) {  // as the DEM measures them: over the attempts made
-      p.landing[i] *= c.frailty_ratio[i];
-      p.sliding[i] *= c.frailty_ratio[i];
-    }
-    return {std::move(p.landing), std::move(p.sliding), std::move(c.mean_landings_per_m),
+    ConveyedBed c = march(design, feed, params, segments);
+    return {std::move(c.mean_p_landing), std::move(c.mean_p_crossing), std::move(c.mean_landings_per_m),
             std::move(c.mean_crossings_per_m)};
   }
-  /// p per attempt of each kind per class, the landings' on the bed whose motion is `path`.
+  /// p per attempt of each kind per class, the landings' on the bed whose motion is `path`, in a thin bed
+  /// (no load pressing).
   static AttemptProbabilities probabilities(const core::ScreenDesign& design, const core::Feed& feed,
                                             std::span<const double> params, const ConveyingPath& path) {
-    const auto law = params.first(Probability::kParameterCount);
+    AttemptProbabilities p;
+    fill_probabilities(design, feed, params, path, 0.0, p);
+    return p;
+  }
+  /// The same under a bed of load `load` (kg/m2): the law's exponent (its first parameter) pressed to k
+  /// e^(-L / L_p) (docs/models.md, "Operating conditions", item 7).
+  static void fill_probabilities(const core::ScreenDesign& design, const core::Feed& feed,
+                                 std::span<const double> params, const ConveyingPath& path, double load,
+                                 AttemptProbabilities& p) {
+    std::array<double, Probability::kParameterCount> law{};
+    std::copy_n(params.begin(), law.size(), law.begin());
     const BedParameters b = bed(params);
+    law[0] *= pressing_factor(load, b);
     const core::ScreenDesign seen = landing_view(design, b);
     const double impact = impact_factor(path, b);
-    AttemptProbabilities p;
-    for (const auto& c : feed.classes) {
-      p.landing.push_back(landing_probability(seen, c.diameter, law, 1.0 - path.flight_fraction, impact));
-      p.sliding.push_back(Probability::probability(design, c.diameter, law));
+    p.landing.resize(feed.classes.size());
+    p.sliding.resize(feed.classes.size());
+    for (std::size_t i = 0; i < feed.classes.size(); ++i) {
+      const double d = feed.classes[i].diameter;
+      p.landing[i] = landing_probability(seen, d, law, 1.0 - path.flight_fraction, impact);
+      p.sliding[i] = Probability::probability(design, d, law);
     }
-    return p;
   }
 };
 
