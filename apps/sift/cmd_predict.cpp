@@ -1,6 +1,6 @@
 // sift predict (FIT.json | --model NAME [--param NAME=VALUE ...]) DESIGN.toml [--vary KEY=FROM:TO:N]:
 // passings per size class, along the deck, and the partition summary of a design, from a fitted (or
-// hand-parameterised) process model; --vary sweeps one design key. --csv FILE also writes the
+// hand-parameterised) process model; --vary sweeps one design key or the feed rate. --csv FILE also writes the
 // prediction as measured-data CSV (core::format_measured_csv) with --csv-fed particles per class, so that
 // `sift fit` reads back everything the model read from the case.
 #include <algorithm>
@@ -416,11 +416,12 @@ void run_predict(const PredictOptions& o) {
     std::vector<core::MeasuredDesign> rows;
     std::vector<std::string> notes;
     core::ScreenDesign d = named;
+    core::Case cs = c;  // a feed-rate sweep sets its feed
     for (double v : sweep.values) {
-      sweep.key->set_design(d, v);
+      sweep.key->set(d, cs.feed, v);
       d.name = named.name + "@" + std::string(sweep.key->key) + "=" + fmt(v, "%.10g");
-      const auto p = predict(model, theta, fc, c, d, false);
-      rows.push_back(core::measured_from_prediction(p.passing, c.feed, o.csv_fed));
+      const auto p = predict(model, theta, fc, cs, d, false);
+      rows.push_back(core::measured_from_prediction(p.passing, cs.feed, o.csv_fed));
       notes.push_back(domain_note(d.name, p));
     }
     write_csv(rows, notes);
@@ -428,9 +429,10 @@ void run_predict(const PredictOptions& o) {
   if (o.json) {
     json list = json::array();
     core::ScreenDesign d = c.design;
+    core::Case cs = c;
     for (double v : sweep.values) {
-      sweep.key->set_design(d, v);
-      json r = result_json(predict(model, theta, fc, c, d));
+      sweep.key->set(d, cs.feed, v);
+      json r = result_json(predict(model, theta, fc, cs, d));
       r["value"] = v;
       list.push_back(std::move(r));
     }
@@ -450,9 +452,10 @@ void run_predict(const PredictOptions& o) {
     std::printf(" %9s", (fmt(to_mm(cl.diameter), "%.3g") + "mm%").c_str());
   std::printf(" %s\n", domain.empty() ? "" : "domain");
   core::ScreenDesign d = c.design;
+  core::Case cs = c;
   for (double v : sweep.values) {
-    sweep.key->set_design(d, v);
-    const auto p = predict(model, theta, fc, c, d, false);  // the table shows no band
+    sweep.key->set(d, cs.feed, v);
+    const auto p = predict(model, theta, fc, cs, d, false);  // the table shows no band
     std::printf("%14s %9s %9s %12s", fmt(v, "%.6g").c_str(), fmt(to_mm(p.summary.d50)).c_str(),
                 fmt(to_mm(p.summary.ep)).c_str(), fmt(p.summary.imperfection).c_str());
     for (const auto& cl : p.passing.classes)

@@ -126,7 +126,10 @@ std::vector<CaseKey> make_schema() {
   add_surface_keys(t, "material");
   add_surface_keys(t, "deck_contact");
   // [feed]
-  t.push_back(required_number("feed", "rate_kg_s", "kg/s", closed(0, 1000), "feed mass rate"));
+  // Sweepable: the operating models' bed depth follows the rate per width (docs/models.md).
+  CaseKey rate = required_number("feed", "rate_kg_s", "kg/s", closed(0, 1000), "feed mass rate");
+  rate.set_feed = [](Feed& f, double v) { f.mass_rate_kg_s = v; };
+  t.push_back(rate);
   CaseKey diameters = required_number("feed", "diameters_mm", "mm", open_closed(0, 1000), "size classes");
   diameters.kind = KeyKind::kNumberArray;
   diameters.note = "increasing";
@@ -218,7 +221,7 @@ const CaseKey& case_key(std::string_view section, std::string_view key) {
 std::vector<const CaseKey*> sweepable_keys() {
   std::vector<const CaseKey*> out;
   for (const auto& k : case_schema())
-    if (k.set_design) out.push_back(&k);
+    if (k.sweepable()) out.push_back(&k);
   return out;
 }
 

@@ -83,7 +83,7 @@ class SectionReader {
   /// setter, the one `predict --vary` uses.
   void design_keys(ScreenDesign& d) {
     for (const CaseKey* k : sweepable_keys())
-      if (k->section == name_) k->set_design(d, value(k->key));
+      if (k->section == name_ && k->set_design) k->set_design(d, value(k->key));
   }
   std::int64_t integer(std::string_view key) {
     const CaseKey& k = case_key(name_, key);

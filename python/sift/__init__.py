@@ -502,8 +502,9 @@ class Fit:
         """Predicts designs as `sift predict FIT.json CASE` does, many at once.
 
         `case`: the case (Case or path) that gives the feed, the segments and every design key not in
-        `designs`. `designs`: None (the case's own design), or columns of design keys, the ones
-        `sift predict --vary` sweeps ("aperture_y_mm" or "deck.aperture_y_mm", in the key's unit), as a
+        `designs`. `designs`: None (the case's own design), or columns of the keys `sift predict --vary`
+        sweeps, design keys and the feed rate ("aperture_y_mm" or "deck.aperture_y_mm", "rate_kg_s", in
+        the key's unit), as a
         dict of arrays or a DataFrame. `bands`: also the fit's intervals (slower: the delta method costs
         2k + 1 predictions per design). Returns a Prediction."""
         if case is None:

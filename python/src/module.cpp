@@ -85,7 +85,7 @@ py::list case_schema() {
     d["default_note"] = std::string(k.default_note);
     d["note"] = std::string(k.note);
     d["meaning"] = std::string(k.meaning);
-    d["sweepable"] = k.set_design != nullptr;
+    d["sweepable"] = k.sweepable();
     out.append(d);
   }
   return out;
@@ -345,7 +345,7 @@ py::dict predict(
     const core::CaseKey* found = nullptr;
     for (const auto* k : core::sweepable_keys())
       if (name == k->key || name == k->field()) found = k;
-    if (!found) throw core::InputError("designs", name, "columns named by design keys: " + names);
+    if (!found) throw core::InputError("designs", name, "columns named by the keys --vary sweeps: " + names);
     if (array.ndim() != 1) throw core::InputError("designs[" + name + "]", "an array", "a 1-d array");
     if (n >= 0 && array.shape(0) != n)
       throw core::InputError("designs[" + name + "]", std::to_string(array.shape(0)) + " values",
@@ -381,15 +381,16 @@ py::dict predict(
            *EPH = ep_hi.mutable_data(), *IL = imp_lo.mutable_data(), *IH = imp_hi.mutable_data();
     py::gil_scoped_release nogil;
     core::ScreenDesign d = c.design;
+    core::Feed feed = c.feed;  // a feed-rate column sets this one
     for (py::ssize_t i = 0; i < n; ++i) {
-      for (const auto& col : cols) col.key->set_design(d, col.values[i]);
+      for (const auto& col : cols) col.key->set(d, feed, col.values[i]);
       core::PassingResult r;
       calibration::PredictionBands b;
       if (with_bands) {
-        b = calibration::predict_with_bands(pr.model, pr.theta, pr.cov, d, c.feed, c.run.segments);
+        b = calibration::predict_with_bands(pr.model, pr.theta, pr.cov, d, feed, c.run.segments);
         r = b.prediction;
       } else {
-        r = pr.model.predict(d, c.feed, pr.theta, c.run.segments);
+        r = pr.model.predict(d, feed, pr.theta, c.run.segments);
       }
       for (std::size_t k = 0; k < classes; ++k) {
         P[i * classes + k] = 100.0 * r.classes[k].fraction_passing;

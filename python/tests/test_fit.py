@@ -72,6 +72,17 @@ def test_predict_sweep_is_the_commands(exe, fitted):
     assert np.all(np.diff(p.percent_passing[:, 0]) >= 0)
 
 
+def test_predict_sweeps_the_feed_rate_as_the_command(exe):
+    # The operating study's fit: its bed depth follows the feed rate per width.
+    path = REPO / "data" / "studies" / "operating-space" / "fits" / "shape-conveyed.json"
+    f = sift.load_fit(path)
+    cli = cli_json(exe, "predict", path, BASE, "--json", "--vary", "rate_kg_s=0.05:0.6:3")
+    p = f.predict({"feed.rate_kg_s": np.linspace(0.05, 0.6, 3)}, case=BASE)
+    for i, row in enumerate(cli["sweep"]):
+        assert [c["percent_passing"] for c in row["classes"]] == pytest.approx(list(p.percent_passing[i]), rel=1e-12)
+    assert np.max(np.abs(p.percent_passing[2] - p.percent_passing[0])) > 1.0  # percentage points
+
+
 def test_predict_from_a_dataframe(fitted):
     f, _ = fitted
     designs = pd.DataFrame({"aperture_x_mm": [3.5, 7.0, 3.5], "aperture_y_mm": [3.5, 3.5, 7.0]},

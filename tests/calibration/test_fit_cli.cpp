@@ -3,6 +3,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -223,6 +225,47 @@ TEST_F(FitCli, PredictSweep) {
   EXPECT_GT(j["sweep"][4]["classes"][4]["percent_passing"].get<double>(),
             j["sweep"][0]["classes"][4]["percent_passing"].get<double>());
   EXPECT_TRUE(j["sweep"][0].contains("d50_mm"));
+}
+
+// The feed rate is swept as the design keys are, and a sweep's design equals the case at that rate: the
+// operating model's bed depth follows the rate per width, so a heavier feed changes its passings.
+TEST_F(FitCli, PredictSweepsTheFeedRate) {
+  std::string text;
+  {
+    std::ifstream in(dir_ / "design.toml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const auto at = text.find("rate_kg_s = 0.1");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 15, "rate_kg_s = 0.4");
+  std::ofstream(dir_ / "design_heavy.toml") << text;
+  const std::string model = "predict --model shape-conveyed ";
+  auto r = run_sift(model + path("design.toml") + " --vary rate_kg_s=0.1:0.4:2 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto sweep = json::parse(r.out);
+  EXPECT_EQ(sweep["key"], "rate_kg_s");
+  ASSERT_EQ(sweep["sweep"].size(), 2u);
+  r = run_sift(model + path("design.toml") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto light = json::parse(r.out);
+  r = run_sift(model + path("design_heavy.toml") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto heavy = json::parse(r.out);
+  double change = 0;
+  for (std::size_t k = 0; k < light["classes"].size(); ++k) {
+    const double p0 = sweep["sweep"][0]["classes"][k]["percent_passing"].get<double>();
+    const double p1 = sweep["sweep"][1]["classes"][k]["percent_passing"].get<double>();
+    EXPECT_DOUBLE_EQ(p0, light["classes"][k]["percent_passing"].get<double>()) << k;
+    EXPECT_DOUBLE_EQ(p1, heavy["classes"][k]["percent_passing"].get<double>()) << k;
+    change = std::max(change, std::abs(p1 - p0));
+  }
+  EXPECT_GT(change, 1.0);  // percentage points: four times the load is no small change
+  r = run_sift(model + path("design.toml") + " --vary rate_kg_s=0.1:2000:2");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("rate_kg_s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[0, 1000]"), std::string::npos) << r.err;
 }
 
 TEST_F(FitCli, BadInputExitsTwoAndNamesTheField) {

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "sift/core/feed.hpp"
 #include "sift/core/screen_design.hpp"
 
 namespace sift::core {
@@ -49,6 +50,16 @@ struct CaseKey {
   std::string_view meaning;  // one line
   /// Design keys that `sift predict --vary` may sweep: sets the key's value (in `unit`) on a design.
   void (*set_design)(ScreenDesign&, double) = nullptr;
+  /// The feed key `sift predict --vary` may sweep (the feed rate): sets the key's value on a feed.
+  void (*set_feed)(Feed&, double) = nullptr;
+
+  /// Whether `sift predict --vary` may sweep the key (it sets a design or a feed).
+  bool sweepable() const { return set_design != nullptr || set_feed != nullptr; }
+  /// Sets the key's value (in `unit`) on the design or the feed it belongs to; a sweepable key only.
+  void set(ScreenDesign& design, Feed& feed, double value) const {
+    if (set_design) set_design(design, value);
+    if (set_feed) set_feed(feed, value);
+  }
 
   std::string field() const;  // "deck.aperture_x_mm"
 };
@@ -61,7 +72,7 @@ const CaseKey& case_key(std::string_view section, std::string_view key);
 /// The key named "section.key", or nullptr.
 const CaseKey* find_case_key(std::string_view field);
 
-/// The keys `sift predict --vary` may sweep (those with set_design), in schema order.
+/// The keys `sift predict --vary` may sweep (the design keys and the feed rate), in schema order.
 std::vector<const CaseKey*> sweepable_keys();
 
 /// A number as the loader's messages write it: 10 significant digits, "inf" for infinity.
