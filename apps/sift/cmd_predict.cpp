@@ -1,7 +1,7 @@
 // sift predict (FIT.json | --model NAME [--param NAME=VALUE ...]) DESIGN.toml [--vary KEY=FROM:TO:N]:
 // passings per size class, along the deck, and the partition summary of a design, from a fitted (or
-// hand-parameterised) process model; --vary sweeps one design key or the feed rate. --csv FILE also writes the
-// prediction as measured-data CSV (core::format_measured_csv) with --csv-fed particles per class, so that
+// hand-parameterised) process model; --vary sweeps one design key or the feed rate. --csv FILE also writes
+// the prediction as measured-data CSV (core::format_measured_csv) with --csv-fed particles per class, so that
 // `sift fit` reads back everything the model read from the case.
 #include <algorithm>
 #include <charconv>
