@@ -3,6 +3,7 @@
 screening engineer reads it (docs/study-operating-space.md, "What each variable does").
 
 Usage: scripts/operating_effects.py data/studies/operating-space/summaries/*.json   (prints Markdown)
+       scripts/operating_effects.py --model FIT.json [--sift BIN] SUMMARY...
 
 Per run, from its summary: the cut size d50 and the ecart probable Ep of the partition curve (oversize
 E(d) = 1 - fraction passing, interpolated in ln d between classes as process_models/partition.hpp does),
@@ -23,11 +24,21 @@ variable whose effect is not monotone over its range would show a small coeffici
 model with normal errors of its residual sd (the runs' own design matrix): the share of intervals that
 cover the coefficient the data were drawn with, which should be 95 %. It tests the interval's arithmetic
 and its t quantile on this design, not the linearity it assumes.
+
+`--model FIT.json` compares the model's effects with the DEM's: each run's case (the summary's
+case_toml) predicted by `sift predict FIT CASE --json` (BIN: build/apps/sift/sift), the same quantities
+taken from the prediction (its % passing per class, attempts per metre and p per attempt), the same
+regression; per variable and quantity, the DEM's effect with its interval, the model's, and whether the
+model's lies inside the DEM's interval. The model's effect has no sampling error of its own (a prediction
+is exact); its regression residual is the model's departure from a linear response.
 """
 import json
 import math
+import subprocess
 import sys
+import tempfile
 import tomllib
+from pathlib import Path
 
 import numpy as np
 
@@ -50,8 +61,27 @@ def partition_size(d, e, level):
     return float("nan")
 
 
-def run(path):
+def predicted(summary, fit, sift):
+    """The summary with its classes' passings and attempt statistics replaced by the model's."""
+    with tempfile.TemporaryDirectory() as tmp:
+        case = Path(tmp) / "case.toml"
+        case.write_text(summary["case_toml"], encoding="utf-8")
+        out = subprocess.run([sift, "predict", fit, str(case), "--json"], check=True, capture_output=True, text=True)
+    p = json.loads(out.stdout)
+    classes = []
+    for c, m in zip(summary["classes"], p["classes"]):
+        c = dict(c)
+        c["percent_passing"] = m["percent_passing"]
+        c["attempts_per_m"] = m.get("attempts_per_m") or float("nan")
+        c["p_per_attempt"] = m.get("p_per_attempt") or 0.0
+        classes.append(c)
+    return {**summary, "classes": classes}
+
+
+def run(path, fit=None, sift=None):
     s = json.load(open(path, encoding="utf-8"))
+    if fit:
+        s = predicted(s, fit, sift)
     case = tomllib.loads(s["case_toml"])
     deck, vib = case["deck"], case["vibration"]
     alpha, beta = math.radians(deck["incline_deg"]), math.radians(vib["angle_deg"])
@@ -113,7 +143,7 @@ def ols(X, y):
 def coverage(runs, quantities, n, rng):
     """Share of the effects' 95 % intervals that cover the truth on n synthetic sets per quantity."""
     hit = total = 0
-    for _, key, log, _ in quantities:
+    for _, key, log, *_ in quantities:
         X, y = design_matrix(runs, key, log)
         beta, _, dof, s2 = ols(X, y)
         t = T975.get(dof, 2.0)
@@ -132,10 +162,49 @@ def effects(runs, key, log):
     return [(beta[k], t * se[k]) for k in range(len(RANGES))], dof, math.sqrt(s2)
 
 
+QUANTITIES = [("d50 / a", "d50_over_a", False, "{:+.3f} ± {:.3f}", "{:+.3f}"),
+              ("Ep (mm)", "ep_mm", False, "{:+.3f} ± {:.3f}", "{:+.3f}"),
+              ("bed speed (ln)", "v", True, "{:+.2f} ± {:.2f}", "{:+.2f}"),
+              ("mean holdup (ln)", "holdup", True, "{:+.2f} ± {:.2f}", "{:+.2f}"),
+              ("fines' attempts per m (ln)", "fines_apm", True, "{:+.2f} ± {:.2f}", "{:+.2f}"),
+              ("p per attempt at d/a 0.86 (ln)", "p86", True, "{:+.2f} ± {:.2f}", "{:+.2f}")]
+
+
+def compare(paths, fit, sift):
+    """The model's effects beside the DEM's, for the quantities a prediction gives."""
+    dem = [run(p) for p in paths]
+    model = [run(p, fit, sift) for p in paths]
+    quantities = [q for q in QUANTITIES if q[1] in ("d50_over_a", "ep_mm", "fines_apm", "p86")]
+    print(f"Model: {Path(fit).name} ({len(paths)} runs). DEM's effect ± 95 % interval / the model's "
+          "(inside: the model's within the DEM's interval).\n")
+    print("| change across the range of | " + " | ".join(q[0] for q in quantities) + " |")
+    print("|---" * (len(quantities) + 1) + "|")
+    tables = [(effects(dem, q[1], q[2]), effects(model, q[1], q[2])) for q in quantities]
+    inside = 0
+    for k, name in enumerate(RANGES):
+        lo, hi = RANGES[name]
+        cells = []
+        for q, (d, m) in zip(quantities, tables):
+            (b, ci), bm = d[0][k], m[0][k][0]
+            ok = abs(bm - b) <= ci
+            inside += ok
+            cells.append(q[3].format(b, ci) + " / " + q[4].format(bm) + ("" if ok else " (outside)"))
+        print(f"| {name} {lo:g}–{hi:g} | " + " | ".join(cells) + " |")
+    print("| residual sd, DEM / model | " + " | ".join(f"{d[2]:.3g} / {m[2]:.3g}" for d, m in tables) + " |")
+    print(f"\n{inside} of {len(RANGES) * len(quantities)} of the model's effects lie inside the DEM's interval.")
+
+
 def main(args):
     checks = 0
     if args[:1] == ["--coverage"]:
         checks, args = int(args[1]), args[2:]
+    if args[:1] == ["--model"]:
+        fit, args = args[1], args[2:]
+        sift = "build/apps/sift/sift"
+        if args[:1] == ["--sift"]:
+            sift, args = args[1], args[2:]
+        compare(args, fit, sift)
+        return
     runs = [run(p) for p in args]
     print("| run | deck (mm) | feed (×) | Γ_n | f (Hz) | β (°) | α (°) | d50 (mm) | d50 / a | Ep (mm) | "
           "bed speed (m/s) | mean holdup (kg/m²) | fines' attempts per m | p per attempt at d/a 0.86 |")
@@ -146,12 +215,7 @@ def main(args):
               f"{r['d50_mm']:.2f} | {r['d50_over_a']:.3f} | {r['ep_mm']:.3f} | {r['v']:.3f} | "
               f"{r['holdup']:.1f} | {r['fines_apm']:.1f} | {r['p86']:.4f} |")
     print()
-    quantities = [("d50 / a", "d50_over_a", False, "{:+.3f} ± {:.3f}"),
-                  ("Ep (mm)", "ep_mm", False, "{:+.3f} ± {:.3f}"),
-                  ("bed speed (ln)", "v", True, "{:+.2f} ± {:.2f}"),
-                  ("mean holdup (ln)", "holdup", True, "{:+.2f} ± {:.2f}"),
-                  ("fines' attempts per m (ln)", "fines_apm", True, "{:+.2f} ± {:.2f}"),
-                  ("p per attempt at d/a 0.86 (ln)", "p86", True, "{:+.2f} ± {:.2f}")]
+    quantities = QUANTITIES
     print("| change across the range of | " + " | ".join(q[0] for q in quantities) + " |")
     print("|---" * (len(quantities) + 1) + "|")
     table = [effects(runs, q[1], q[2]) for q in quantities]

@@ -103,30 +103,10 @@ struct Prediction {
   /// the distance in).
   std::optional<calibration::PredictionBands> total;
   const calibration::Discrepancy* discrepancy = nullptr;  // the fit's, with total
-  /// The model's attempts per metre and p per attempt per class, as a DEM run measures them (the keys of
-  /// `sift attempts --json`), for the models that have an attempt rate; each kind apart where the model
-  /// tells landings from crossings. Empty otherwise.
-  std::vector<double> attempts_per_m, p_per_attempt;
-  std::optional<process_models::AttemptKindPrediction> kinds;
+  /// What the model says a DEM run would count, per class (the keys of `sift attempts --json`): empty
+  /// for a model without an attempt rate.
+  process_models::ModelAttempts attempts;
 };
-
-/// The mechanism behind a prediction: what the model says a DEM run would count (Prediction's
-/// attempts_per_m, p_per_attempt, kinds).
-void add_attempts(Prediction& p, const process_models::ModelEntry& m, const std::vector<double>& theta,
-                  const core::Case& c, const core::ScreenDesign& design) {
-  if (m.attempt_kinds) {
-    p.kinds = m.attempt_kinds(design, c.feed, theta, c.run.segments);
-    const auto& k = *p.kinds;
-    for (std::size_t i = 0; i < k.p_landing.size(); ++i) {
-      p.attempts_per_m.push_back(k.landings_per_m[i] + k.crossings_per_m[i]);
-      p.p_per_attempt.push_back(process_models::mean_p_per_attempt(k, i));
-    }
-  } else if (m.attempts_per_m && m.probability) {
-    p.attempts_per_m = m.attempts_per_m(design, c.feed, theta, c.run.segments);
-    for (const auto& cl : c.feed.classes)
-      p.p_per_attempt.push_back(m.probability(design, cl.diameter, theta));
-  }
-}
 
 /// What a prediction needs of its fit beyond the parameters.
 struct FitContext {
@@ -153,7 +133,7 @@ Prediction predict(const process_models::ModelEntry& m, const std::vector<double
   if (with_bands && p.domain && fc.discrepancy.available())
     p.total = calibration::total_bands(p.bands, fc.discrepancy, p.domain->distance_spans);
   if (p.total) p.discrepancy = &fc.discrepancy;
-  if (with_bands) add_attempts(p, m, theta, c, design);
+  if (with_bands) p.attempts = process_models::model_attempts(m, design, c.feed, theta, c.run.segments);
   return p;
 }
 
@@ -191,15 +171,16 @@ json result_json(const Prediction& p) {
     }
     // Keys added 2026-12-25: the model's attempt statistics, named as `sift attempts --json` names the
     // DEM's, so that the two compare key by key (docs/user-guide.md, "sift predict").
-    if (k < p.attempts_per_m.size()) {
-      cj["attempts_per_m"] = number(p.attempts_per_m[k]);
-      cj["p_per_attempt"] = number(p.p_per_attempt[k]);
+    const auto& a = p.attempts;
+    if (k < a.attempts_per_m.size()) {
+      cj["attempts_per_m"] = number(a.attempts_per_m[k]);
+      cj["p_per_attempt"] = number(a.p_per_attempt[k]);
     }
-    if (p.kinds && k < p.kinds->p_landing.size()) {
-      cj["landings_per_m"] = number(p.kinds->landings_per_m[k]);
-      cj["p_landing"] = number(p.kinds->p_landing[k]);
-      cj["crossings_per_m"] = number(p.kinds->crossings_per_m[k]);
-      cj["p_crossing"] = number(p.kinds->p_crossing[k]);
+    if (a.kinds && k < a.kinds->p_landing.size()) {
+      cj["landings_per_m"] = number(a.kinds->landings_per_m[k]);
+      cj["p_landing"] = number(a.kinds->p_landing[k]);
+      cj["crossings_per_m"] = number(a.kinds->crossings_per_m[k]);
+      cj["p_crossing"] = number(a.kinds->p_crossing[k]);
     }
     classes.push_back(std::move(cj));
   }

@@ -37,6 +37,23 @@ double mean_p_per_attempt(const AttemptKindPrediction& k, std::size_t i) {
                : std::numeric_limits<double>::quiet_NaN();
 }
 
+ModelAttempts model_attempts(const ModelEntry& m, const core::ScreenDesign& design, const core::Feed& feed,
+                             std::span<const double> theta, int segments) {
+  ModelAttempts a;
+  if (m.attempt_kinds) {
+    a.kinds = m.attempt_kinds(design, feed, theta, segments);
+    const auto& k = *a.kinds;
+    for (std::size_t i = 0; i < k.p_landing.size(); ++i) {
+      a.attempts_per_m.push_back(k.landings_per_m[i] + k.crossings_per_m[i]);
+      a.p_per_attempt.push_back(mean_p_per_attempt(k, i));
+    }
+  } else if (m.attempts_per_m && m.probability) {
+    a.attempts_per_m = m.attempts_per_m(design, feed, theta, segments);
+    for (const auto& cl : feed.classes) a.p_per_attempt.push_back(m.probability(design, cl.diameter, theta));
+  }
+  return a;
+}
+
 std::size_t ModelEntry::parameter_index(std::string_view parameter, const std::string& field) const {
   std::string names;
   for (std::size_t k = 0; k < parameters.size(); ++k) {

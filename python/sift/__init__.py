@@ -498,7 +498,7 @@ class Fit:
         os.replace(tmp, path)
         self.path = str(path)
 
-    def predict(self, designs=None, case=None, bands=False):
+    def predict(self, designs=None, case=None, bands=False, attempts=False):
         """Predicts designs as `sift predict FIT.json CASE` does, many at once.
 
         `case`: the case (Case or path) that gives the feed, the segments and every design key not in
@@ -506,7 +506,11 @@ class Fit:
         sweeps, design keys and the feed rate ("aperture_y_mm" or "deck.aperture_y_mm", "rate_kg_s", in
         the key's unit), as a
         dict of arrays or a DataFrame. `bands`: also the fit's intervals (slower: the delta method costs
-        2k + 1 predictions per design). Returns a Prediction."""
+        2k + 1 predictions per design). `attempts`: also what the model says a DEM run would count per
+        class (`attempts_per_m`, `p_per_attempt`, and for a model that tells the kinds apart
+        `landings_per_m`, `crossings_per_m`, `p_landing`, `p_crossing`: `sift predict --json`'s keys),
+        one more model evaluation per design; an error for a model without an attempt rate.
+        Returns a Prediction."""
         if case is None:
             raise InputError("case = (missing): allowed a case (sift.Case or a path) for the feed and design",
                              "case", "(missing)", "a case (sift.Case or a path) for the feed and design")
@@ -523,7 +527,7 @@ class Fit:
             for name, values in items:
                 columns[str(name)] = np.ascontiguousarray(np.atleast_1d(np.asarray(values, dtype=np.float64)))
         fit_text = json.dumps(self.file)
-        result = _sift.predict(fit_text, self.path or "<fit>", text, origin, columns, bands)
+        result = _sift.predict(fit_text, self.path or "<fit>", text, origin, columns, bands, attempts)
         return Prediction(result, columns, index)
 
     def __repr__(self):
@@ -532,7 +536,9 @@ class Fit:
 
 class Prediction:
     """Predicted passings of n designs: `percent_passing` (n x classes), `d50_mm`, `ep_mm`,
-    `imperfection`, ... (length n), and with bands their `_ci_low` / `_ci_high`; `frame()` as a DataFrame."""
+    `imperfection`, ... (length n), and with bands their `_ci_low` / `_ci_high`; with attempts
+    `attempts_per_m`, `p_per_attempt` (n x classes) and the kinds' where the model has them; `frame()` as a
+    DataFrame."""
 
     def __init__(self, result, columns, index=None):
         self._r = result
@@ -563,6 +569,10 @@ class Prediction:
             if self._r["intervals"]:
                 cols[f"passing_{d:g}mm_ci_low"] = self._r["percent_passing_ci_low"][:, j]
                 cols[f"passing_{d:g}mm_ci_high"] = self._r["percent_passing_ci_high"][:, j]
+            for key in ("attempts_per_m", "p_per_attempt", "landings_per_m", "crossings_per_m", "p_landing",
+                        "p_crossing"):
+                if key in self._r:
+                    cols[f"{key}_{d:g}mm"] = self._r[key][:, j]
         return pd.DataFrame(cols, index=self._index)
 
 

@@ -328,7 +328,7 @@ py::dict predict(
     const std::string& fit_text, const std::string& origin, const std::string& case_text,
     const std::string& case_origin,
     const std::map<std::string, py::array_t<double, py::array::c_style | py::array::forcecast>>& columns,
-    bool bands) {
+    bool bands, bool attempts) {
   const Predictor pr = predictor(fit_text, origin);
   const core::Case c = core::parse_case(case_text, case_origin);
   // Each column is a sweepable key (`sift predict --vary`'s), named "section.key" or "key", in the key's
@@ -360,6 +360,11 @@ py::dict predict(
   if (n < 0) n = 1;  // no column: the case's own design
   const std::size_t classes = c.feed.classes.size();
   const bool with_bands = bands && !pr.cov.working.empty();
+  // What the model says a DEM run would count (`sift predict --json`'s per-class attempt keys).
+  const bool with_kinds = attempts && pr.model.attempt_kinds;
+  if (attempts && !with_kinds && !(pr.model.attempts_per_m && pr.model.probability))
+    throw core::InputError("attempts", "True",
+                           "False: model " + pr.model.name + " has no attempt rate a DEM run could count");
   auto make = [&](std::size_t width) {
     return py::array_t<double>(width ? std::vector<py::ssize_t>{n, static_cast<py::ssize_t>(width)}
                                      : std::vector<py::ssize_t>{n});
@@ -370,8 +375,17 @@ py::dict predict(
                       sharp = make(0);
   py::array_t<double> d50_lo = make(0), d50_hi = make(0), ep_lo = make(0), ep_hi = make(0), imp_lo = make(0),
                       imp_hi = make(0);
+  py::array_t<double> apm = make(attempts ? classes : 0), ppa = make(attempts ? classes : 0);
+  py::array_t<double> lpm = make(with_kinds ? classes : 0), cpm = make(with_kinds ? classes : 0),
+                      pl = make(with_kinds ? classes : 0), pc = make(with_kinds ? classes : 0);
   const std::vector<double> diameters = c.feed.diameters();
   {
+    double* APM = attempts ? apm.mutable_data() : nullptr;
+    double* PPA = attempts ? ppa.mutable_data() : nullptr;
+    double* LPM = with_kinds ? lpm.mutable_data() : nullptr;
+    double* CPM = with_kinds ? cpm.mutable_data() : nullptr;
+    double* PL_ = with_kinds ? pl.mutable_data() : nullptr;
+    double* PC = with_kinds ? pc.mutable_data() : nullptr;
     double* P = passing.mutable_data();
     double* PL = with_bands ? pass_lo.mutable_data() : nullptr;
     double* PH = with_bands ? pass_hi.mutable_data() : nullptr;
@@ -397,6 +411,19 @@ py::dict predict(
         if (with_bands) {
           PL[i * classes + k] = 100.0 * b.classes[k].passing.low;
           PH[i * classes + k] = 100.0 * b.classes[k].passing.high;
+        }
+      }
+      if (attempts) {
+        const auto a = process_models::model_attempts(pr.model, d, feed, pr.theta, c.run.segments);
+        for (std::size_t k = 0; k < classes; ++k) {
+          APM[i * classes + k] = a.attempts_per_m[k];
+          PPA[i * classes + k] = a.p_per_attempt[k];
+          if (with_kinds) {
+            LPM[i * classes + k] = a.kinds->landings_per_m[k];
+            CPM[i * classes + k] = a.kinds->crossings_per_m[k];
+            PL_[i * classes + k] = a.kinds->p_landing[k];
+            PC[i * classes + k] = a.kinds->p_crossing[k];
+          }
         }
       }
       const auto s = process_models::summarize_partition(diameters, r.partition_to_oversize());
@@ -435,6 +462,17 @@ py::dict predict(
     out["ep_mm_ci_high"] = ep_hi;
     out["imperfection_ci_low"] = imp_lo;
     out["imperfection_ci_high"] = imp_hi;
+  }
+  out["attempts"] = attempts;
+  if (attempts) {
+    out["attempts_per_m"] = apm;
+    out["p_per_attempt"] = ppa;
+  }
+  if (with_kinds) {
+    out["landings_per_m"] = lpm;
+    out["crossings_per_m"] = cpm;
+    out["p_landing"] = pl;
+    out["p_crossing"] = pc;
   }
   out["d50_mm"] = d50;
   out["d25_mm"] = d25;
@@ -652,7 +690,7 @@ PYBIND11_MODULE(_sift, m) {
         py::arg("p_attempt"), py::arg("attempts_per_m"), py::arg("leave_one_out"), py::arg("global_"),
         py::arg("fit_path"), py::arg("attempt_kinds") = false);
   m.def("predict", &predict, py::arg("fit_text"), py::arg("origin"), py::arg("case_text"),
-        py::arg("case_origin"), py::arg("columns"), py::arg("bands"));
+        py::arg("case_origin"), py::arg("columns"), py::arg("bands"), py::arg("attempts"));
   m.def("simulate", &simulate, py::arg("case_text"), py::arg("case_path"), py::arg("output"),
         py::arg("threads"), py::arg("end_time"), py::arg("seed"), py::arg("resume"), py::arg("progress"));
   m.def("study", &study, py::arg("study_path"), py::arg("dir"), py::arg("concurrent"), py::arg("no_run"),

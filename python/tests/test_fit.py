@@ -83,6 +83,29 @@ def test_predict_sweeps_the_feed_rate_as_the_command(exe):
     assert np.max(np.abs(p.percent_passing[2] - p.percent_passing[0])) > 1.0  # percentage points
 
 
+def test_predict_gives_the_models_attempts_as_the_command(exe):
+    path = REPO / "data" / "studies" / "operating-space" / "fits" / "shape-conveyed.json"
+    f = sift.load_fit(path)
+    cli = cli_json(exe, "predict", path, BASE, "--json", "--vary", "amplitude_mm=0.5:2:3")
+    p = f.predict({"amplitude_mm": np.linspace(0.5, 2, 3)}, case=BASE, attempts=True)
+    for i, row in enumerate(cli["sweep"]):
+        for k, c in enumerate(row["classes"]):
+            for key in ("attempts_per_m", "p_per_attempt", "landings_per_m", "crossings_per_m", "p_landing",
+                        "p_crossing"):
+                want = np.nan if c[key] is None else c[key]
+                assert getattr(p, key)[i, k] == pytest.approx(want, rel=1e-12, abs=1e-15, nan_ok=True), (key, i, k)
+    assert "attempts_per_m_1mm" in p.frame()
+    assert "attempts_per_m" not in f.predict(case=BASE).keys()  # asked for only
+
+
+def test_predict_attempts_of_a_model_without_a_rate_is_an_error(fitted):
+    f, _ = fitted
+    assert f.predict(case=BASE, attempts=True).attempts_per_m.shape == (1, 8)  # a constant rate
+    lanes = sift.load_fit(REPO / "data" / "studies" / "operating-space" / "fits" / "shape-lanes.json")
+    with pytest.raises(sift.InputError, match="attempts"):  # its attempts are hole encounters
+        lanes.predict(case=BASE, attempts=True)
+
+
 def test_predict_from_a_dataframe(fitted):
     f, _ = fitted
     designs = pd.DataFrame({"aperture_x_mm": [3.5, 7.0, 3.5], "aperture_y_mm": [3.5, 3.5, 7.0]},

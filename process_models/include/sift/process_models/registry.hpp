@@ -5,6 +5,7 @@
 //     a bed discrepancy fixed by DEM passings), attempts laws constant | depth
 //     (e.g. geometric-constant, shape-depth);
 //   ferrara-preti and subasinghe-kelly for the kinetic models.
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -56,6 +57,16 @@ struct ModelEntry {
   /// Index of a parameter by name; throws core::InputError naming `field` when there is none.
   std::size_t parameter_index(std::string_view parameter, const std::string& field) const;
 };
+
+/// What a model says a DEM run of the design would count, per feed class (the keys of `sift attempts
+/// --json`): attempts per metre and p per attempt, and each kind apart where the model tells them apart.
+/// Empty vectors for a model without an attempt rate (`attempts_per_m` and `attempt_kinds` null).
+struct ModelAttempts {
+  std::vector<double> attempts_per_m, p_per_attempt;
+  std::optional<AttemptKindPrediction> kinds;
+};
+ModelAttempts model_attempts(const ModelEntry& m, const core::ScreenDesign& design, const core::Feed& feed,
+                             std::span<const double> theta, int segments);
 
 std::vector<ModelEntry> model_registry();
 
