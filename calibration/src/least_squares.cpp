@@ -106,6 +106,70 @@ bool run_local(nlopt::algorithm algorithm, Objective& obj, const SolverOptions& 
   }
 }
 
+/// Levenberg-Marquardt on the residuals themselves, in the scaled box (steps clamped to [0, 1]): a
+/// forward-difference Jacobian, the damped normal equations (J^T J + lambda diag(J^T J)) delta = -J^T r,
+/// lambda cut after a step that lowers the sum of squares and raised after one that does not. A sum of
+/// squares whose parameters trade off along a curved valley (a dozen correlated parameters) stalls a
+/// quadratic-model method such as BOBYQA, which sees only the sum; the Gauss-Newton direction follows the
+/// valley. Returns its last accepted point (also in obj, if the best seen); stops on no progress, a
+/// vanishing step or the budget.
+std::vector<double> run_levenberg_marquardt(Objective& obj, std::vector<double> u, int max_evaluations) {
+  const auto n = static_cast<Eigen::Index>(u.size());
+  auto eval = [&](const std::vector<double>& at, Eigen::VectorXd& r) {
+    const double f = obj(at);
+    r = Eigen::Map<const Eigen::VectorXd>(obj.r.data(), static_cast<Eigen::Index>(obj.r.size()));
+    return f;
+  };
+  Eigen::VectorXd r, rt;
+  double f = eval(u, r);
+  if (!std::isfinite(f) || f == std::numeric_limits<double>::max()) return u;
+  const int stop_at = obj.evaluations + max_evaluations;
+  double lambda = 1e-3;
+  constexpr double kStep = 1e-7;  // forward difference on the scaled parameters
+  Eigen::MatrixXd jac(r.size(), n);
+  while (obj.evaluations + n < stop_at) {
+    for (Eigen::Index k = 0; k < n; ++k) {
+      std::vector<double> t = u;
+      const double h = u[static_cast<std::size_t>(k)] + kStep <= 1.0 ? kStep : -kStep;  // stay in the box
+      t[static_cast<std::size_t>(k)] += h;
+      eval(t, rt);
+      jac.col(k) = (rt - r) / h;
+    }
+    const Eigen::MatrixXd jtj = jac.transpose() * jac;
+    const Eigen::VectorXd g = jac.transpose() * r;
+    const double floor = 1e-12 * std::max(jtj.diagonal().maxCoeff(), 1e-300);
+    bool stepped = false;
+    while (!stepped && lambda < 1e12 && obj.evaluations < stop_at) {
+      Eigen::MatrixXd a = jtj;
+      for (Eigen::Index k = 0; k < n; ++k) a(k, k) += lambda * std::max(jtj(k, k), floor);
+      const Eigen::VectorXd delta = a.ldlt().solve(-g);
+      std::vector<double> t = u;
+      double moved = 0;
+      for (Eigen::Index k = 0; k < n; ++k) {
+        auto& x = t[static_cast<std::size_t>(k)];
+        const double was = x;
+        x = std::clamp(x + delta(k), 0.0, 1.0);
+        moved = std::max(moved, std::abs(x - was));
+      }
+      if (!(moved > 1e-15)) return u;  // no step left to take
+      const double ft = eval(t, rt);
+      if (ft < f) {
+        const bool progress = ft < f * (1 - 1e-12);
+        u = std::move(t);
+        r = rt;
+        f = ft;
+        lambda = std::max(lambda / 3, 1e-12);
+        stepped = true;
+        if (!progress) return u;  // converged to round-off
+      } else {
+        lambda *= 4;
+      }
+    }
+    if (!stepped) return u;
+  }
+  return u;
+}
+
 }  // namespace
 
 Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::span<const double> start,
@@ -154,16 +218,30 @@ Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::
     }
     obj.recording = false;
   }
-  // BOBYQA models the objective by a quadratic, which suits a sum of squares; it needs n >= 2 in NLopt
-  // and can fail on a degenerate model, so the simplex method SBPLX is the fallback.
-  auto polish = [&](const std::vector<double>& from) {
+  // Each polish runs two ways from its point: BOBYQA alone, and Levenberg-Marquardt on the residuals
+  // followed by BOBYQA from where it ended. BOBYQA models the objective by a quadratic, which suits a sum
+  // of squares, but sees only the sum: down the curved valley a dozen correlated parameters make it can
+  // stop in a false minimum that depends on the build's rounding (the CSV round trip of shape-conveyed's
+  // thirteen parameters ended at a sum of 3e5 on noise-free data in the sanitizer build; with LM first,
+  // at the truth). LM follows the valley; BOBYQA after it gives the last digits and the box edges LM's
+  // clamped steps stall on. Both ways, so that no fit ends worse than BOBYQA alone would leave it. BOBYQA
+  // needs n >= 2 in NLopt and can fail on a degenerate model, so the simplex method SBPLX is its
+  // fallback.
+  auto bobyqa = [&](const std::vector<double>& from, const std::string& first) {
     const double before = obj.best;
     if (n >= 2 && run_local(nlopt::LN_BOBYQA, obj, options, from)) {
-      if (obj.best < before) sol.local_algorithm = "LN_BOBYQA";
+      if (obj.best < before) sol.local_algorithm = first + "LN_BOBYQA";
     } else {
       run_local(nlopt::LN_SBPLX, obj, options, obj.best_u);  // from the best point BOBYQA left
-      if (obj.best < before) sol.local_algorithm = "LN_SBPLX";
+      if (obj.best < before) sol.local_algorithm = first + "LN_SBPLX";
     }
+  };
+  auto polish = [&](const std::vector<double>& start_at) {
+    bobyqa(start_at, "");
+    const double before = obj.best;
+    const std::vector<double> from = run_levenberg_marquardt(obj, start_at, options.local_max_evaluations);
+    if (obj.best < before) sol.local_algorithm = "Levenberg-Marquardt";
+    bobyqa(from, "Levenberg-Marquardt, ");
   };
   sol.local_algorithm = "LN_BOBYQA";
   const std::vector<double> global_best = obj.best_u;
@@ -174,8 +252,7 @@ Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::
   if (options.global != GlobalAlgorithm::kNone && global_best != u0) polish(u0);
   // And the global stage's other basins (up to three more, apart from the best by a tenth of the box in
   // some coordinate): with a dozen parameters the best sample of DIRECT-L is not always in the basin of
-  // the best optimum (the CSV round trip of shape-conveyed's thirteen parameters ends far from the truth
-  // from the best sample and from the start alone).
+  // the best optimum.
   const auto basins = obj.basins;
   for (std::size_t k = 1; k < basins.size(); ++k) polish(basins[k].second);
   sol.theta.resize(n);

@@ -212,16 +212,12 @@ TEST_P(EveryModel, FitOfTheCsvRecoversTheParameters) {
       data.push_back(std::move(probe));
     }
   }
-  const bool bed = model.name.rfind("bed-", 0) == 0;
   for (const bool along_deck : {false, true}) {
-    // Known limit: with the along-deck terms and probe points the 5-6 parameter bed-* fits stop in a
-    // local optimum (chi2 ~ 1e7 on noise-free data): the DIRECT-L budget of 150 evaluations per parameter
-    // is too small for them. Overall passings with probe points recover them to 1e-8.
-    if (bed && along_deck) continue;
     // Known limit: shape-conveyed's thirteen parameters from the 13 designs' overall passings alone (69
-    // points) end in another basin (chi2 2.2e4 on noise-free data, with the global stage's four best
-    // basins polished); with the along-deck passings (889 points) they are recovered to 1e-8. The DEM's
-    // attempt statistics, not more passings, are what pins them in practice (test_joint_calibration).
+    // points) end in another basin (chi2 1.2e4 on noise-free data, every polish run both ways); with the
+    // along-deck passings (889 points) they are recovered to 1e-15. The DEM's attempt statistics, not
+    // more passings, are what pins them in practice (test_joint_calibration). (The bed-* models' along-deck
+    // fits, a known limit before the polish began with Levenberg-Marquardt, are now recovered too.)
     if (model.name == "shape-conveyed" && !along_deck) continue;
     SCOPED_TRACE(along_deck ? "overall and along-deck passings" : "overall passings");
     cal::FitOptions o;

@@ -1,8 +1,9 @@
 #pragma once
 // Bounded nonlinear least squares with NLopt: a derivative-free global stage on the box (the objective of
 // a screen model is cheap and often has flat valleys, so a gradient start is not trusted), then a local
-// polish. The optimiser works on parameters scaled to [0, 1] (linearly, or in log for rates that span
-// decades) so that one tolerance fits all. Uncertainties come from the Jacobian at the optimum.
+// polish of its best points (BOBYQA, and Levenberg-Marquardt on the residuals then BOBYQA). The optimiser
+// works on parameters scaled to [0, 1] (linearly, or in log for rates that span decades) so that one
+// tolerance fits all. Uncertainties come from the Jacobian at the optimum.
 #include <functional>
 #include <span>
 #include <string>
@@ -31,7 +32,8 @@ struct Solution {
   std::vector<double> theta;
   double ssr = 0;  // sum of squared residuals at theta
   int evaluations = 0;
-  std::string local_algorithm;  // which polish produced theta ("LN_BOBYQA" or "LN_SBPLX")
+  std::string local_algorithm;  // which polish produced theta ("LN_BOBYQA", "LN_SBPLX", "Levenberg-Marquardt"
+                                // or LM then one of those)
 };
 
 /// Minimise sum r^2 over the box from `start` (physical units, clamped into the box).
