@@ -375,17 +375,34 @@ py::dict predict(
                       sharp = make(0);
   py::array_t<double> d50_lo = make(0), d50_hi = make(0), ep_lo = make(0), ep_hi = make(0), imp_lo = make(0),
                       imp_hi = make(0);
-  py::array_t<double> apm = make(attempts ? classes : 0), ppa = make(attempts ? classes : 0);
-  py::array_t<double> lpm = make(with_kinds ? classes : 0), cpm = make(with_kinds ? classes : 0),
-                      pl = make(with_kinds ? classes : 0), pc = make(with_kinds ? classes : 0);
+  // One n x classes array per attempt key, each read off process_models::model_attempts: a member of the
+  // result, or of its kinds.
+  using process_models::AttemptKindPrediction;
+  using process_models::ModelAttempts;
+  struct AttemptColumn {
+    const char* key;
+    std::vector<double> ModelAttempts::*overall;
+    std::vector<double> AttemptKindPrediction::*kind;
+    py::array_t<double> array;
+    const std::vector<double>& of(const ModelAttempts& a) const {
+      return overall ? a.*overall : (*a.kinds).*kind;
+    }
+  };
+  std::vector<AttemptColumn> attempt_columns;
+  if (attempts)
+    for (auto [key, member] : {std::pair{"attempts_per_m", &ModelAttempts::attempts_per_m},
+                               std::pair{"p_per_attempt", &ModelAttempts::p_per_attempt}})
+      attempt_columns.push_back({key, member, nullptr, make(classes)});
+  if (with_kinds)
+    for (auto [key, member] : {std::pair{"landings_per_m", &AttemptKindPrediction::landings_per_m},
+                               std::pair{"crossings_per_m", &AttemptKindPrediction::crossings_per_m},
+                               std::pair{"p_landing", &AttemptKindPrediction::p_landing},
+                               std::pair{"p_crossing", &AttemptKindPrediction::p_crossing}})
+      attempt_columns.push_back({key, nullptr, member, make(classes)});
+  std::vector<double*> attempt_data;
+  for (auto& col : attempt_columns) attempt_data.push_back(col.array.mutable_data());
   const std::vector<double> diameters = c.feed.diameters();
   {
-    double* APM = attempts ? apm.mutable_data() : nullptr;
-    double* PPA = attempts ? ppa.mutable_data() : nullptr;
-    double* LPM = with_kinds ? lpm.mutable_data() : nullptr;
-    double* CPM = with_kinds ? cpm.mutable_data() : nullptr;
-    double* PL_ = with_kinds ? pl.mutable_data() : nullptr;
-    double* PC = with_kinds ? pc.mutable_data() : nullptr;
     double* P = passing.mutable_data();
     double* PL = with_bands ? pass_lo.mutable_data() : nullptr;
     double* PH = with_bands ? pass_hi.mutable_data() : nullptr;
@@ -415,16 +432,9 @@ py::dict predict(
       }
       if (attempts) {
         const auto a = process_models::model_attempts(pr.model, d, feed, pr.theta, c.run.segments);
-        for (std::size_t k = 0; k < classes; ++k) {
-          APM[i * classes + k] = a.attempts_per_m[k];
-          PPA[i * classes + k] = a.p_per_attempt[k];
-          if (with_kinds) {
-            LPM[i * classes + k] = a.kinds->landings_per_m[k];
-            CPM[i * classes + k] = a.kinds->crossings_per_m[k];
-            PL_[i * classes + k] = a.kinds->p_landing[k];
-            PC[i * classes + k] = a.kinds->p_crossing[k];
-          }
-        }
+        for (std::size_t m = 0; m < attempt_columns.size(); ++m)
+          std::copy_n(attempt_columns[m].of(a).begin(), classes,
+                      attempt_data[m] + i * static_cast<py::ssize_t>(classes));
       }
       const auto s = process_models::summarize_partition(diameters, r.partition_to_oversize());
       D50[i] = core::units::to_mm(s.d50);
@@ -464,16 +474,7 @@ py::dict predict(
     out["imperfection_ci_high"] = imp_hi;
   }
   out["attempts"] = attempts;
-  if (attempts) {
-    out["attempts_per_m"] = apm;
-    out["p_per_attempt"] = ppa;
-  }
-  if (with_kinds) {
-    out["landings_per_m"] = lpm;
-    out["crossings_per_m"] = cpm;
-    out["p_landing"] = pl;
-    out["p_crossing"] = pc;
-  }
+  for (const auto& col : attempt_columns) out[col.key] = col.array;
   out["d50_mm"] = d50;
   out["d25_mm"] = d25;
   out["d75_mm"] = d75;
