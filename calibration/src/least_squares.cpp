@@ -218,15 +218,16 @@ Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::
     }
     obj.recording = false;
   }
-  // Each polish runs two ways from its point: BOBYQA alone, and Levenberg-Marquardt on the residuals
-  // followed by BOBYQA from where it ended. BOBYQA models the objective by a quadratic, which suits a sum
-  // of squares, but sees only the sum: down the curved valley a dozen correlated parameters make it can
-  // stop in a false minimum that depends on the build's rounding (the CSV round trip of shape-conveyed's
-  // thirteen parameters ended at a sum of 3e5 on noise-free data in the sanitizer build; with LM first,
-  // at the truth). LM follows the valley; BOBYQA after it gives the last digits and the box edges LM's
-  // clamped steps stall on. Both ways, so that no fit ends worse than BOBYQA alone would leave it. BOBYQA
-  // needs n >= 2 in NLopt and can fail on a degenerate model, so the simplex method SBPLX is its
-  // fallback.
+  // Each polish: BOBYQA from its point, and with options.levenberg_marquardt also Levenberg-Marquardt on
+  // the residuals followed by BOBYQA from where it ended. BOBYQA models the objective by a quadratic,
+  // which suits a sum of squares, but sees only the sum: down the curved valley a dozen correlated
+  // parameters make it can stop in a false minimum that depends on the build's rounding (the CSV round
+  // trip of shape-conveyed's thirteen parameters ended at a sum of 3e5 on noise-free data in the
+  // sanitizer build; with LM, at the truth). LM follows the valley; BOBYQA after it gives the last
+  // digits and the box edges LM's clamped steps stall on. Not the default: on the DEM's passings the
+  // lower sum LM finds under the data's weights can lead the binomial reweighting (fit.cpp) to a worse
+  // fixed point (docs/models.md, "Calibration"). BOBYQA needs n >= 2 in NLopt and can fail on a
+  // degenerate model, so the simplex method SBPLX is its fallback.
   auto bobyqa = [&](const std::vector<double>& from, const std::string& first) {
     const double before = obj.best;
     if (n >= 2 && run_local(nlopt::LN_BOBYQA, obj, options, from)) {
@@ -238,6 +239,7 @@ Solution solve(std::span<const Bound> bounds, const ResidualFn& residuals, std::
   };
   auto polish = [&](const std::vector<double>& start_at) {
     bobyqa(start_at, "");
+    if (!options.levenberg_marquardt) return;
     const double before = obj.best;
     const std::vector<double> from = run_levenberg_marquardt(obj, start_at, options.local_max_evaluations);
     if (obj.best < before) sol.local_algorithm = "Levenberg-Marquardt";

@@ -214,15 +214,18 @@ TEST_P(EveryModel, FitOfTheCsvRecoversTheParameters) {
   }
   for (const bool along_deck : {false, true}) {
     // Known limit: shape-conveyed's thirteen parameters from the 13 designs' overall passings alone (69
-    // points) end in another basin (chi2 1.2e4 on noise-free data, every polish run both ways); with the
-    // along-deck passings (889 points) they are recovered to 1e-15. The DEM's attempt statistics, not
-    // more passings, are what pins them in practice (test_joint_calibration). (The bed-* models' along-deck
-    // fits, a known limit before the polish began with Levenberg-Marquardt, are now recovered too.)
+    // points) end in another basin (chi2 1.2e4 on noise-free data); with the along-deck passings (889
+    // points) they are recovered to 1e-15. The DEM's attempt statistics, not more passings, are what pins
+    // them in practice (test_joint_calibration).
     if (model.name == "shape-conveyed" && !along_deck) continue;
     SCOPED_TRACE(along_deck ? "overall and along-deck passings" : "overall passings");
     cal::FitOptions o;
     o.leave_one_out = false;
     o.terms.along_deck = along_deck;
+    // The Levenberg-Marquardt polish beside BOBYQA's: with BOBYQA alone shape-conveyed's along-deck round
+    // trip stops in a false minimum under some builds' rounding (chi2 3.3e5 in the sanitizer build, the
+    // truth in Release) and the bed-* models' along-deck fits at chi2 ~ 1e7 in every build.
+    o.solver.levenberg_marquardt = true;
     const auto fit = cal::fit_model(model, data, o);
     EXPECT_TRUE(fit.identifiable);
     for (std::size_t k = 0; k < truth.size(); ++k) {

@@ -1,9 +1,9 @@
 #pragma once
 // Bounded nonlinear least squares with NLopt: a derivative-free global stage on the box (the objective of
 // a screen model is cheap and often has flat valleys, so a gradient start is not trusted), then a local
-// polish of its best points (BOBYQA, and Levenberg-Marquardt on the residuals then BOBYQA). The optimiser
-// works on parameters scaled to [0, 1] (linearly, or in log for rates that span decades) so that one
-// tolerance fits all. Uncertainties come from the Jacobian at the optimum.
+// polish of its best points (BOBYQA; optionally also Levenberg-Marquardt on the residuals then BOBYQA). The
+// optimiser works on parameters scaled to [0, 1] (linearly, or in log for rates that span decades) so that
+// one tolerance fits all. Uncertainties come from the Jacobian at the optimum.
 #include <functional>
 #include <span>
 #include <string>
@@ -26,6 +26,9 @@ struct SolverOptions {
   int global_evaluations_per_parameter = 150;  // DIRECT-L budget: a few subdivisions per dimension
   int local_max_evaluations = 4000;
   double local_xtol_rel = 1e-9;  // on the scaled parameters
+  /// Also polish each point by Levenberg-Marquardt on the residuals, then BOBYQA (least_squares.cpp):
+  /// robust in the curved valleys of many correlated parameters on noise-free data; off by default.
+  bool levenberg_marquardt = false;
 };
 
 struct Solution {
