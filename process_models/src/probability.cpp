@@ -89,10 +89,15 @@ double ShapeProbability::probability(const core::ScreenDesign& s, double d, std:
 
 double ShapeProbability::oriented_probability(const core::ScreenDesign& s, double d,
                                               std::span<const double> params, double weight) {
+  return oriented_terms(s, d, params, weight).at(params[0]);
+}
+
+ShapeProbability::OrientedTerms ShapeProbability::oriented_terms(const core::ScreenDesign& s, double d,
+                                                                 std::span<const double> params,
+                                                                 double weight) {
   const double f = size_factor(s, d);
-  if (f <= 0.0) return 0.0;
-  const double exponent = params[0] * std::pow(s.shape_ratio(), -params[1] * weight);
-  return s.open_area() * std::pow(f, exponent);
+  if (f <= 0.0) return {};
+  return {s.open_area(), std::log(f), std::pow(s.shape_ratio(), -params[1] * weight)};
 }
 
 }  // namespace sift::process_models

@@ -209,8 +209,9 @@ struct ConveyedScreen {
                            std::span<const double> params, int segments) {
     const BedParameters b = bed(params);
     const MarchPath path = march_path(design, feed, b, segments);
+    const ClassLaws laws = class_laws(design, feed, params, path.path);
     const auto p_at = [&](double load, AttemptProbabilities& p) {
-      fill_probabilities(design, feed, params, path.path, load, p);
+      pressed_probabilities(laws, params[0] * pressing_factor(load, b), p);
     };
     return conveyed_bed(design, feed, ProbabilitiesAtLoad(p_at), b, segments, path);
   }
@@ -234,18 +235,38 @@ struct ConveyedScreen {
   static void fill_probabilities(const core::ScreenDesign& design, const core::Feed& feed,
                                  std::span<const double> params, const ConveyingPath& path, double load,
                                  AttemptProbabilities& p) {
-    std::array<double, Probability::kParameterCount> law{};
-    std::copy_n(params.begin(), law.size(), law.begin());
+    pressed_probabilities(class_laws(design, feed, params, path),
+                          params[0] * pressing_factor(load, bed(params)), p);
+  }
+  /// Each class's law of each kind on one design and bed with the exponent k left open: the march
+  /// evaluates them at every step's pressed k with one exponential each.
+  struct ClassLaws {
+    std::vector<typename Probability::OrientedTerms> landing, sliding;
+    double impact = 1.0;  // impact_factor of the landings
+  };
+  static ClassLaws class_laws(const core::ScreenDesign& design, const core::Feed& feed,
+                              std::span<const double> params, const ConveyingPath& path) {
+    const auto law = params.first(Probability::kParameterCount);
     const BedParameters b = bed(params);
-    law[0] *= pressing_factor(load, b);
     const core::ScreenDesign seen = landing_view(design, b);
-    const double impact = impact_factor(path, b);
-    p.landing.resize(feed.classes.size());
-    p.sliding.resize(feed.classes.size());
-    for (std::size_t i = 0; i < feed.classes.size(); ++i) {
-      const double d = feed.classes[i].diameter;
-      p.landing[i] = landing_probability(seen, d, law, 1.0 - path.flight_fraction, impact);
-      p.sliding[i] = Probability::probability(design, d, law);
+    ClassLaws c;
+    c.impact = impact_factor(path, b);
+    for (const auto& cl : feed.classes) {
+      // A hole shut to the landing's view (a_y,eff = 0) passes no landing.
+      c.landing.push_back(seen.aperture_y > 0 ? Probability::oriented_terms(seen, cl.diameter, law,
+                                                                            1.0 - path.flight_fraction)
+                                              : typename Probability::OrientedTerms{});
+      c.sliding.push_back(Probability::oriented_terms(design, cl.diameter, law, 1.0));
+    }
+    return c;
+  }
+  /// Each class's p of each kind at the law's exponent k.
+  static void pressed_probabilities(const ClassLaws& c, double k, AttemptProbabilities& p) {
+    p.landing.resize(c.landing.size());
+    p.sliding.resize(c.sliding.size());
+    for (std::size_t i = 0; i < c.landing.size(); ++i) {
+      p.landing[i] = std::min(kMaxLandingP, c.impact * c.landing[i].at(k));
+      p.sliding[i] = c.sliding[i].at(k);
     }
   }
 };

@@ -6,6 +6,7 @@
 // All laws give p = 0 for a sphere that cannot fit through the (effective) aperture, tend to the open
 // area a_x a_y / (p_x p_y) as d -> 0 (the approach-angle law only when the plate is thin), and fall
 // monotonically with d. Y is the flow direction, X is across the deck.
+#include <cmath>
 #include <cstddef>
 #include <span>
 #include <string_view>
@@ -64,6 +65,19 @@ struct ShapeProbability {
   /// plate, where it slides along the hole it landed in).
   static double oriented_probability(const core::ScreenDesign& s, double d, std::span<const double> params,
                                      double weight);
+  /// The same law with its exponent k left open: p = OA f^(k m), m = r^-(s w). A caller that evaluates one
+  /// class at many k (a loaded bed presses k along the deck, ConveyedScreen) then pays one exponential a
+  /// value instead of two powers.
+  struct OrientedTerms {
+    double open_area = 0.0;        // OA; 0 where the particle cannot pass (f <= 0)
+    double log_size_factor = 0.0;  // ln f
+    double multiplier = 1.0;       // m = r^-(s w)
+    [[nodiscard]] double at(double k) const {
+      return open_area > 0.0 ? open_area * std::exp(k * multiplier * log_size_factor) : 0.0;
+    }
+  };
+  static OrientedTerms oriented_terms(const core::ScreenDesign& s, double d, std::span<const double> params,
+                                      double weight);
 };
 
 }  // namespace sift::process_models
