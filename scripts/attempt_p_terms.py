@@ -8,8 +8,9 @@ Over the near-mesh class points of the runs (0.3 < d / a_min < 1, at least 200 a
 least squares of ln(p / OA) on the shape law's terms, ln f and ln(a_y / a_x) ln f (f = (1 - d/a_x)(1 -
 d/a_y), the law ln p = ln OA + k r^-s ln f linearised in s), then with each candidate term added: the
 conveying law's closing speed at landing ln u (sift.conveying_motion's impact_speed_m_s, at the bed
-friction 0.25 and the deck's incline), the normal throw number, the incline's tangent and the bed's mean
-holdup. Prints each fit's coefficients and the RMS residual in ln p: the terms that take the scatter down
+friction 0.25 and the deck's incline), the normal throw number, the incline's tangent, the bed's mean
+holdup, the law's transport speed ln v and the aperture's interaction with the size factor, ln(a_min / 3.5
+mm) ln f (shape-conveyed's speed_exponent and aperture_exponent). Prints each fit's coefficients and the RMS residual in ln p: the terms that take the scatter down
 are the ones the DEM's p responds to.
 """
 import json
@@ -43,7 +44,9 @@ def points(paths):
             out.append({"y": math.log(c["p_per_attempt"] / oa), "ln f": lnf, "ln r ln f": math.log(ay / ax) * lnf,
                         "ln u": math.log(max(motion["impact_speed_m_s"], 1e-3)),
                         "throw": motion["normal_throw_number"],
-                        "tan incline": math.tan(math.radians(deck["incline_deg"])), "ln holdup": math.log(holdup)})
+                        "tan incline": math.tan(math.radians(deck["incline_deg"])), "ln holdup": math.log(holdup),
+                        "ln v": math.log(max(motion["speed_m_s"], 1e-3)),
+                        "ln a ln f": math.log(min(ax, ay) / 3.5) * lnf})
     return out
 
 
@@ -62,7 +65,8 @@ def main():
     print("| terms | points | RMS residual in ln p | coefficients (intercept first) |")
     print("|---|---|---|---|")
     for extra in [[], ["throw"], ["ln u"], ["tan incline"], ["ln holdup"], ["ln u", "tan incline"],
-                  ["ln u", "tan incline", "ln holdup"]]:
+                  ["ln u", "tan incline", "ln holdup"], ["ln v"], ["ln u", "ln v"], ["ln u", "tan incline", "ln a ln f"],
+                  ["ln u", "ln v", "ln a ln f"]]:
         beta, rms, n = fit(rows, law + extra)
         print(f"| {' + '.join(law + extra)} | {n} | {rms:.3f} | {', '.join(f'{b:.2f}' for b in beta)} |")
 
