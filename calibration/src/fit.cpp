@@ -256,69 +256,37 @@ struct Problem {
 
 /// Weighted least squares with iterated binomial weights: a first (global, unless told otherwise) fit with
 /// weights from the data, then local refits with weights from the model until the parameters settle.
-/// With the model's own error in the weights the global search is run again under the first estimate of
-/// that error by each global algorithm, each result is settled, and the one the model's error is smallest
-/// at is kept: a single search's basin moves with the build's rounding (the 28-design fit of 2026-12-25
-/// settled at 4.8 % points in sample in one build and at 3.7 in the next, which differed in the last bit
-/// of one function), and the smaller error is the better fit under the same weighting rule.
 Solution solve_reweighted(Problem& problem, std::span<const Bound> bounds, std::span<const double> start,
                           const SolverOptions& options, bool model_error = false) {
   const ResidualFn rf = [&problem](std::span<const double> t, std::vector<double>& r) {
     problem.residuals(t, r);
   };
-  Solution first = solve(bounds, rf, start, options);
+  Solution sol = solve(bounds, rf, start, options);
+  if (model_error) {
+    // The binomial weights' fit gives the first estimate of the model's error; the search is run again
+    // (globally, where it was) under the weights it gives, whose optimum can lie in another basin.
+    problem.estimate_model_error(sol.theta, bounds.size());
+    Solution again = solve(bounds, rf, sol.theta, options);
+    again.evaluations += sol.evaluations;
+    sol = std::move(again);
+  }
   SolverOptions local = options;
   local.global = GlobalAlgorithm::kNone;
-  // The reweighting from `sol` until the parameters settle; `estimated_at` is left at the parameters the
-  // last weights were computed at.
-  std::vector<double> estimated_at;
-  auto settle = [&](Solution sol) {
-    // Three to five reweightings reach a relative change of 1e-6 on these problems; 8 bounds the cost.
-    for (int it = 0; it < 8; ++it) {
-      if (model_error)
-        problem.estimate_model_error(sol.theta, bounds.size());
-      else
-        problem.reweight(sol.theta);
-      estimated_at = sol.theta;
-      Solution next = solve(bounds, rf, sol.theta, local);
-      next.evaluations += sol.evaluations;
-      double change = 0;
-      for (std::size_t k = 0; k < bounds.size(); ++k)
-        change =
-            std::max(change, std::abs(next.theta[k] - sol.theta[k]) / (bounds[k].upper - bounds[k].lower));
-      sol = std::move(next);
-      if (change < 1e-7) break;
-    }
-    return sol;
-  };
-  if (!model_error) return settle(std::move(first));
-  // The binomial weights' fit gives the first estimate of the model's error; the search is run again
-  // (globally, where it was) under the weights it gives, whose optimum can lie in another basin.
-  problem.estimate_model_error(first.theta, bounds.size());
-  std::vector<GlobalAlgorithm> searches{options.global};
-  if (options.global != GlobalAlgorithm::kNone)
-    searches.push_back(options.global == GlobalAlgorithm::kDirectL ? GlobalAlgorithm::kMlsl
-                                                                   : GlobalAlgorithm::kDirectL);
-  std::optional<Solution> best;
-  std::vector<double> best_estimated_at;
-  double best_error = INFINITY;
-  int evaluations = first.evaluations;
-  for (const GlobalAlgorithm g : searches) {
-    problem.estimate_model_error(first.theta, bounds.size());  // every search under the same weights
-    SolverOptions o = options;
-    o.global = g;
-    Solution again = solve(bounds, rf, first.theta, o);
-    Solution settled = settle(std::move(again));
-    evaluations += settled.evaluations;
-    if (problem.model_error_var < best_error) {
-      best_error = problem.model_error_var;
-      best = std::move(settled);
-      best_estimated_at = estimated_at;
-    }
+  // Three to five reweightings reach a relative change of 1e-6 on these problems; 8 bounds the cost.
+  for (int it = 0; it < 8; ++it) {
+    if (model_error)
+      problem.estimate_model_error(sol.theta, bounds.size());
+    else
+      problem.reweight(sol.theta);
+    Solution next = solve(bounds, rf, sol.theta, local);
+    next.evaluations += sol.evaluations;
+    double change = 0;
+    for (std::size_t k = 0; k < bounds.size(); ++k)
+      change = std::max(change, std::abs(next.theta[k] - sol.theta[k]) / (bounds[k].upper - bounds[k].lower));
+    sol = std::move(next);
+    if (change < 1e-7) break;
   }
-  problem.estimate_model_error(best_estimated_at, bounds.size());  // the kept fit's weights
-  best->evaluations = evaluations;
-  return std::move(*best);
+  return sol;
 }
 
 std::vector<Bound> bounds_of(const ModelEntry& m) {
