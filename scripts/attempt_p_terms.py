@@ -9,9 +9,10 @@ least squares of ln(p / OA) on the shape law's terms, ln f and ln(a_y / a_x) ln 
 d/a_y), the law ln p = ln OA + k r^-s ln f linearised in s), then with each candidate term added: the
 conveying law's closing speed at landing ln u (sift.conveying_motion's impact_speed_m_s, at the bed
 friction 0.25 and the deck's incline), the normal throw number, the incline's tangent, the bed's mean
-holdup, the law's transport speed ln v and the aperture's interaction with the size factor, ln(a_min / 3.5
-mm) ln f (shape-conveyed's speed_exponent and aperture_exponent). Prints each fit's coefficients and the RMS residual in ln p: the terms that take the scatter down
-are the ones the DEM's p responds to.
+holdup, the law's transport speed ln v and the aperture's interaction with the size factor, ln(a_min /
+3.5 mm) ln f (candidates that shape-conveyed does not carry: docs/study-operating-space.md). Prints each
+fit's coefficients and the RMS residual in ln p: the terms that take the scatter down are the ones the
+DEM's p responds to.
 """
 import json
 import math
@@ -65,8 +66,8 @@ def main():
     print("| terms | points | RMS residual in ln p | coefficients (intercept first) |")
     print("|---|---|---|---|")
     for extra in [[], ["throw"], ["ln u"], ["tan incline"], ["ln holdup"], ["ln u", "tan incline"],
-                  ["ln u", "tan incline", "ln holdup"], ["ln v"], ["ln u", "ln v"], ["ln u", "tan incline", "ln a ln f"],
-                  ["ln u", "ln v", "ln a ln f"]]:
+                  ["ln u", "tan incline", "ln holdup"], ["ln v"], ["ln u", "ln v"],
+                  ["ln u", "tan incline", "ln a ln f"], ["ln u", "ln v", "ln a ln f"]]:
         beta, rms, n = fit(rows, law + extra)
         print(f"| {' + '.join(law + extra)} | {n} | {rms:.3f} | {', '.join(f'{b:.2f}' for b in beta)} |")
 

@@ -200,8 +200,8 @@ TEST(JointCalibration, OneSetIsCoveredAndTheMicroscopicTermsNarrowTheRate) {
   // (docs/models.md, "Joint calibration"), so one set says nothing about them. One set's 95 % interval
   // misses its truth one time in twenty even where the intervals are right, so that a change of the
   // model's rounding alone can move this set's 1.96-sigma interval off the truth (2026-12-25: its lower end
-  // 0.8014 against 0.8, z = 2.0); the single set asks for the truth within 3 standard errors (a miss
-  // there is 0.3 % for a right interval), the coverage itself is the long test's.
+  // 0.8014 against 0.8, z just above 1.96); the single set asks for the truth within 3 standard errors (a
+  // miss there is 0.3 % for a right interval), the coverage itself is the long test's.
   for (const char* name : {"attempts_per_impact"}) {
     const auto& e = joint.parameters[m.parameter_index(name, "")];
     const double t = truth[m.parameter_index(name, "")];
