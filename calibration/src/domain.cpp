@@ -183,7 +183,12 @@ double nearest_design_spans(const FitDomain& domain, const std::vector<std::pair
   double best = INFINITY;
   bool any = false;
   for (std::size_t j = 0; j < domain.designs.size(); ++j) {
-    if (j == skip) continue;
+    // The held-out design and its replicates (one name at one point: seeds or repeats) are no other design.
+    if (j == skip || (skip < domain.designs.size() && domain.designs[j] == domain.designs[skip] &&
+                      std::all_of(domain.variables.begin(), domain.variables.end(), [&](const auto& v) {
+                        return j < v.values.size() && skip < v.values.size() && v.values[j] == v.values[skip];
+                      })))
+      continue;
     any = true;
     double s = 0;
     for (const auto& v : domain.variables) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 
 #include "sift/core/errors.hpp"
@@ -295,6 +296,13 @@ std::vector<Bound> bounds_of(const ModelEntry& m) {
   return b;
 }
 
+// Two data sets of one design (seeds or repeats of one run): the same name, deck, operation and feed rate
+// and classes. A case varied under one deck name (another feed rate, say) is another design.
+bool replicates(const DesignData& a, const DesignData& b) {
+  return a.name == b.name && a.design == b.design && a.feed.mass_rate_kg_s == b.feed.mass_rate_kg_s &&
+         a.feed.diameters() == b.feed.diameters();
+}
+
 double rmse_pp(const std::vector<ClassComparison>& cc) {
   double s = 0;
   for (const auto& c : cc)
@@ -408,21 +416,34 @@ FitResult fit_model(const ModelEntry& model, const std::vector<DesignData>& data
     // the optimum little, and a full global search per fold would multiply the cost by the design count.
     SolverOptions local = options.solver;
     local.global = GlobalAlgorithm::kNone;
+    // A design is held out with all its data sets (its seeds and repeats): with a replicate left in, the
+    // held-out design would be predicted from its own twin. One refit per design; each data set keeps
+    // its own entry (the discrepancy and the fit file read one per data set).
+    std::map<std::size_t, std::vector<double>> refit;  // by the first data set of each design
     for (std::size_t hold = 0; hold < data.size(); ++hold) {
       if (data[hold].observed.classes.empty()) continue;  // probe-only: no passing to predict
-      std::vector<const DesignData*> rest;
-      for (std::size_t j = 0; j < data.size(); ++j)
-        if (j != hold) rest.push_back(&data[j]);
-      Problem sub(model, rest, options.terms);
       LeaveOneOut loo;
       loo.design = data[hold].name;
-      if (sub.obs.size() <= k) {
+      std::size_t first = 0;
+      while (!replicates(data[first], data[hold])) ++first;
+      auto it = refit.find(first);
+      if (it == refit.end()) {
+        std::vector<const DesignData*> rest;
+        for (const auto& d : data)
+          if (!replicates(d, data[hold])) rest.push_back(&d);
+        Problem sub(model, rest, options.terms);
+        std::vector<double> theta;
         // Too few points left to refit: no honest out-of-sample figure exists for this design.
+        if (sub.obs.size() > k)
+          theta = solve_reweighted(sub, bounds, sol.theta, local, options.model_error).theta;
+        it = refit.emplace(first, std::move(theta)).first;
+      }
+      if (it->second.empty()) {
         loo.rmse_percentage_points = std::numeric_limits<double>::quiet_NaN();
         res.leave_one_out.push_back(std::move(loo));
         continue;
       }
-      loo.parameters = solve_reweighted(sub, bounds, sol.theta, local, options.model_error).theta;
+      loo.parameters = it->second;
       loo.classes = compare(model, loo.parameters, data[hold]);
       loo.rmse_percentage_points = rmse_pp(loo.classes);
       res.leave_one_out.push_back(std::move(loo));

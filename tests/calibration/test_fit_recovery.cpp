@@ -121,6 +121,48 @@ TEST(FitRecovery, LeaveOneOutFlagsADesignTheModelCannotExtrapolateTo) {
   EXPECT_GT(worst, 100.0 * fit.rmse);
 }
 
+TEST(FitRecovery, LeaveOneOutHoldsOutEveryReplicateOfADesign) {
+  // A second seed of the square design: held out, the square must be predicted from the other six
+  // designs alone, exactly as without the replicate (the refit of the same six data sets from either
+  // warm start polishes to one optimum), not from its twin. The shape-blind law on data with a strong
+  // shape effect makes the difference large: with the twin left in, the refit leans on the square.
+  const auto truth_model = pm::find_model("shape-constant");
+  const auto model = pm::find_model("exponent-constant");
+  const auto series = sift::testing::shape_series();
+  auto data = sift::testing::synthesize(truth_model, {1.4, 1.0, 140.0}, series, 3000, 10, 5);
+  const auto single = cal::fit_model(model, data, {});
+  const auto twin = sift::testing::synthesize(truth_model, {1.4, 1.0, 140.0}, {series[0]}, 3000, 10, 6);
+  data.push_back(twin[0]);
+  // The same deck name run at another frequency is another design, and stays in when the square is out.
+  auto other = sift::testing::synthesize(truth_model, {1.4, 1.0, 140.0}, {series[0]}, 3000, 10, 7)[0];
+  other.design.frequency_hz = 25.0;
+  auto with_other = data;
+  with_other.push_back(other);
+  const auto fit = cal::fit_model(model, data, {});
+  const auto fit_other = cal::fit_model(model, with_other, {});
+  ASSERT_EQ(fit.leave_one_out.size(), data.size());
+  ASSERT_EQ(fit_other.leave_one_out.size(), with_other.size());
+  const auto& held = fit.leave_one_out.front();
+  const auto& held_twin = fit.leave_one_out.back();
+  EXPECT_EQ(held.design, held_twin.design);
+  ASSERT_EQ(held.parameters.size(), single.leave_one_out.front().parameters.size());
+  for (std::size_t k = 0; k < held.parameters.size(); ++k) {
+    EXPECT_EQ(held.parameters[k], held_twin.parameters[k]) << k;  // one refit serves both seeds
+    // The local polish stops at a relative change of 1e-7 per iteration: 1e-4 is far inside what the
+    // twin's weight moves the parameters (more than 1 %, checked next).
+    EXPECT_NEAR(held.parameters[k], single.leave_one_out.front().parameters[k],
+                1e-4 * std::abs(single.leave_one_out.front().parameters[k]))
+        << k;
+  }
+  EXPECT_NEAR(held.rmse_percentage_points, single.leave_one_out.front().rmse_percentage_points,
+              1e-3 * single.leave_one_out.front().rmse_percentage_points);
+  double moved = 0;
+  const auto& held_other = fit_other.leave_one_out.front();
+  for (std::size_t k = 0; k < held.parameters.size(); ++k)
+    moved = std::max(moved, std::abs(held_other.parameters[k] / held.parameters[k] - 1.0));
+  EXPECT_GT(moved, 0.01);
+}
+
 TEST(FitErrors, TooFewPointsAndKineticPAttemptAreInputErrors) {
   const auto model = pm::find_model("shape-depth");
   auto data =

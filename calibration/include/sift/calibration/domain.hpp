@@ -81,7 +81,8 @@ struct DomainCheck {
 
 /// Distance of `point` (domain_point) from the nearest calibration design of `domain`, over the variables
 /// the data varied by more than 1 % of their size, each in units of its span (max - min); design `skip`
-/// (an index into domain.designs) left out, which gives a held-out design's distance from the others.
+/// (an index into domain.designs) and its replicates (the same name at the same point: seeds, repeats) left
+/// out, which gives a held-out design's distance from the others.
 /// NaN for an empty domain (or no design left), 0 when no variable was varied.
 double nearest_design_spans(const FitDomain& domain, const std::vector<std::pair<std::string, double>>& point,
                             std::size_t skip = static_cast<std::size_t>(-1));
