@@ -33,6 +33,13 @@ barely moves (a pilot at Gv = 1, 5 deg, 3x feed had conveyed nothing in 1 s).
 
 Without --write it prints the design; with it, it writes data/cases/operating/*.toml and
 data/studies/operating-space.toml. The seed is fixed, so the design is reproducible.
+
+--augment N (2026-12-25) places N more runs, as many on each deck, where the first 17 left the widest
+gaps: one at a time, the candidate (of many random points within AUGMENT_COST) that most lowers the mean
+distance from the study's domain to its nearest run, by the design's own distance (the five variables in
+[0, 1] and the deck as a sixth). With
+--write it writes their cases (os17_... on) and data/studies/operating-space-b.toml, a study of its own:
+the first study's run files are not kept, and `sift study` would re-run a study whose runs it cannot find.
 """
 import math
 import random
@@ -46,6 +53,7 @@ G = 9.81
 BASE_FEED_KG_S_M = 2.31
 RUNS = 16
 MAX_COST = 2.5
+AUGMENT_COST = 1.2  # the second batch is run within one working session
 SEED = 20261224
 
 # name, aperture_x_mm, aperture_y_mm, bar_x_mm, bar_y_mm, width_mm, template case
@@ -101,6 +109,49 @@ def scaled(u, key):
     return lo + u * (hi - lo)
 
 
+def units_of(point, deck_index):
+    return [(v - RANGES[k][0]) / (RANGES[k][1] - RANGES[k][0]) for v, k in zip(point, RANGES)] + [
+        (deck_index + 0.5) / len(DECKS)]
+
+
+def augment(n, placed):
+    """n more (point, deck, timing, coverage) rows against `placed` (unit coordinates): one at a time, the
+    candidate that most lowers the mean distance from a cloud of points filling the study's domain (every
+    point within MAX_COST) to its nearest run. Maximin against the runs alone would put every new run in a
+    corner of the box, where the domain is thinnest; the mean distance fills the gaps a held-out design
+    falls into."""
+    import numpy as np
+
+    rng = random.Random(SEED + 1)
+    keys = list(RANGES)
+
+    def draw(deck_index, limit, count):
+        out = []
+        while len(out) < count:
+            u = [rng.random() for _ in keys] + [(deck_index + 0.5) / len(DECKS)]
+            point = [scaled(u[j], k) for j, k in enumerate(keys)]
+            t = timing(point, DECKS[deck_index])
+            if t[2] <= limit:
+                out.append((u, point, t))
+        return out
+
+    cloud = np.array([c[0] for d in range(len(DECKS)) for c in draw(d, MAX_COST, 1500)])
+    runs = np.array(placed)
+    nearest = np.min(np.linalg.norm(cloud[:, None, :] - runs[None, :, :], axis=2), axis=1)
+    rows = []
+    for i in range(n):
+        deck_index = i % len(DECKS)
+        candidates = draw(deck_index, AUGMENT_COST, 1500)
+        cu = np.array([c[0] for c in candidates])
+        to_cloud = np.linalg.norm(cloud[:, None, :] - cu[None, :, :], axis=2)  # cloud x candidates
+        mean_after = np.minimum(nearest[:, None], to_cloud).mean(axis=0)
+        best = int(np.argmin(mean_after))
+        nearest = np.minimum(nearest, to_cloud[:, best])
+        u, point, t = candidates[best]
+        rows.append((point, DECKS[deck_index], t, float(mean_after[best])))
+    return rows
+
+
 def design():
     rng = random.Random(SEED)
     keys = list(RANGES)
@@ -132,7 +183,7 @@ def design():
         rows.append((point, deck, timing(point, deck)))
     # the cheapest first: the study spans sessions, and what finishes in one is committed in it
     rows.sort(key=lambda r: r[2][2])
-    return rows, best_score
+    return rows, best_score, best
 
 
 def set_key(text, section, key, value, comment):
@@ -148,7 +199,7 @@ def set_key(text, section, key, value, comment):
     raise KeyError(f"{section}.{key}")
 
 
-def case_text(idx, point, deck, t):
+def case_text(idx, point, deck, t, of=RUNS):
     q, gv, f, beta, alpha = point
     name, ax, ay, bx, by, width, template = deck
     text = (ROOT / "data/cases" / template).read_text()
@@ -169,7 +220,7 @@ def case_text(idx, point, deck, t):
     body = set_key(body, "run", "steady_from_s", f"{t[0]:.1f}", "2 x the conveying law's time over the deck")
     body = body.replace("seed = 1\n", "seed = 1\nstop_when_ci_pp = 3   # every passable class known to +-3 % points\n")
     header = (
-        f"# Operating-space study, design point {idx} of {RUNS} (scripts/operating_design.py; "
+        f"# Operating-space study, design point {idx} of {of} (scripts/operating_design.py; "
         "docs/study-operating-space.md):\n"
         f"# feed {q:.3f} x 2.31 kg/s/m, normal throw number {gv:.3f}, {f:.2f} Hz, stroke {beta:.2f} deg, "
         f"incline {alpha:.2f} deg, on the {name} deck.\n"
@@ -178,8 +229,44 @@ def case_text(idx, point, deck, t):
     return label, header + body
 
 
+# op02_sq5p5, kept from the first design: feed, throw number, frequency, stroke, incline; the sq5p5 deck
+OP02 = ([2.785, 2.155, 25.20, 47.80, 15.64], 3)
+
+
+def main_augment(n):
+    _, _, units = design()
+    placed = [list(u[:-1]) + [(min(3, int(u[-1] * 4)) + 0.5) / len(DECKS)] for u in units]
+    placed.append(units_of(*OP02))
+    rows = augment(n, placed)
+    print("idx deck     q     Gv     f    beta  alpha  A_mm   v_est  steady  end   cost  mean distance after")
+    for i, (p, deck, t, dist) in enumerate(rows, RUNS + 1):
+        amp = amplitude_m(p[1], p[2], p[3], p[4]) * 1e3
+        print(f"{i:3d} {deck[0]:6s} {p[0]:5.2f} {p[1]:5.2f} {p[2]:5.1f} {p[3]:5.1f} {p[4]:5.1f} {amp:5.2f} "
+              f"{t[3]:6.3f} {t[0]:6.1f} {t[1]:5.1f} {t[2]:5.2f}  {dist:.3f}")
+    print(f"# total estimated cost {sum(r[2][2] for r in rows):.1f} base-case runs")
+    if "--write" in sys.argv:
+        out = ROOT / "data/cases/operating"
+        study = [
+            "# The operating-space study's second batch (docs/study-operating-space.md): runs placed by",
+            "# scripts/operating_design.py --augment where the first 17 left the widest gaps. Every run has",
+            "# the stop rule at +-3 % points. `sift study data/studies/operating-space-b.toml -o DIR`.",
+            "[study]",
+            'name = "operating-space-b"',
+            "",
+        ]
+        last = RUNS + len(rows)
+        for i, (p, deck, t, _) in enumerate(rows, RUNS + 1):
+            label, text = case_text(i, p, deck, t, last)
+            (out / f"{label}.toml").write_text(text)
+            study += ["[[runs]]", f'case = "../cases/operating/{label}.toml"', ""]
+        (ROOT / "data/studies/operating-space-b.toml").write_text("\n".join(study))
+
+
 def main():
-    rows, score = design()
+    if "--augment" in sys.argv:
+        main_augment(int(sys.argv[sys.argv.index("--augment") + 1]))
+        return
+    rows, score, _ = design()
     print(f"# maximin distance {score:.3f}; base-case bed speed by the conveying law {V_BASE:.3f} m/s")
     print("idx deck     q     Gv     f    beta  alpha  A_mm   v_est  steady  end   cost")
     total = 0.0
