@@ -16,8 +16,8 @@ Effects: a least-squares fit of each quantity (or its logarithm, for the positiv
 factor) on the five operating variables, each scaled to [0, 1] over the study's range, plus one intercept
 per deck (the design is a Latin hypercube across the decks, so the variables are near-orthogonal). A
 coefficient is the change across the variable's whole range, the others held; its 95 % interval is
-t(0.975, dof) times the ordinary least-squares standard error with the residual variance of the 17-run
-fit (dof = 17 - 9 = 8: the 16 runs of the design and op02_sq5p5). It is a first-order (linear) screening of effects, not a response surface: a
+t(0.975, dof) times the ordinary least-squares standard error with the residual variance of the fit
+(dof = runs - 9: 8 for the first batch's 17 runs, 16 with the second batch's 8). It is a first-order (linear) screening of effects, not a response surface: a
 variable whose effect is not monotone over its range would show a small coefficient.
 
 `--coverage N` also checks the intervals' coverage on N synthetic data sets drawn from each fitted linear
@@ -50,7 +50,21 @@ RANGES = {
     "stroke angle β (°)": (30.0, 60.0),
     "incline α (°)": (5.0, 25.0),
 }
-T975 = {7: 2.365, 6: 2.447, 5: 2.571, 8: 2.306, 9: 2.262, 10: 2.228}
+def t975(dof):
+    """The 0.975 quantile of Student's t with `dof` degrees of freedom: bisection on its CDF, the density
+    integrated by Simpson's rule (to 1e-6; t975(8) = 2.306, t975(16) = 2.120)."""
+    c = math.gamma((dof + 1) / 2) / (math.sqrt(dof * math.pi) * math.gamma(dof / 2))
+
+    def upper_half(x, n=400):  # P(0 < T < x)
+        h = x / n
+        f = [c * (1 + (i * h) ** 2 / dof) ** (-(dof + 1) / 2) for i in range(n + 1)]
+        return h / 3 * (f[0] + f[-1] + 4 * sum(f[1:-1:2]) + 2 * sum(f[2:-1:2]))
+
+    lo, hi = 0.0, 50.0
+    while hi - lo > 1e-7:
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if upper_half(mid) < 0.475 else (lo, mid)
+    return (lo + hi) / 2
 
 
 def partition_size(d, e, level):
@@ -146,7 +160,7 @@ def coverage(runs, quantities, n, rng):
     for _, key, log, *_ in quantities:
         X, y = design_matrix(runs, key, log)
         beta, _, dof, s2 = ols(X, y)
-        t = T975.get(dof, 2.0)
+        t = t975(dof)
         for _ in range(n):
             b, se, _, _ = ols(X, X @ beta + rng.normal(0.0, math.sqrt(s2), len(y)))
             for k in range(len(RANGES)):
@@ -158,7 +172,7 @@ def coverage(runs, quantities, n, rng):
 def effects(runs, key, log):
     X, y = design_matrix(runs, key, log)
     beta, se, dof, s2 = ols(X, y)
-    t = T975.get(dof, 2.0)
+    t = t975(dof)
     return [(beta[k], t * se[k]) for k in range(len(RANGES))], dof, math.sqrt(s2)
 
 
