@@ -3,6 +3,7 @@
 "What the attempts explain"): the floor of every attempts-times-p model.
 
 Usage: scripts/passing_from_attempts.py SUMMARY.json...   (prints Markdown; --json for one JSON document)
+       PYTHONPATH=build/python scripts/passing_from_attempts.py --runs RUN.h5...
 
 Per size class of each run (`sift attempts --json` or a study summary), the cumulative hazard a particle
 of mean frailty meets over the deck is H = sum over segments of (attempts per metre in the segment) x
@@ -14,6 +15,12 @@ RMSE of that passing against the run's, for c on a grid, and the passable points
 and 99.5 %) within 3 % points: what a model that predicted every class's attempts per metre and p per
 attempt exactly would still miss, by the one number p standing for a class whose p varies along the deck
 and between its particles.
+
+With --runs the inputs are run files, and each segment's hazard takes that segment's own p per attempt
+(passes over closed attempts begun in the steady window there, from the run's attempt table, which the
+summaries do not carry; the class's p where a segment has fewer than 50 attempts): the floor of a model
+that carried p along the deck exactly. A segment's p is already the survivors' there, so the frailty's
+selection is partly in it, and the best c is smaller than with one p.
 """
 import argparse
 import json
@@ -40,6 +47,51 @@ def class_points(summary):
     return points
 
 
+SEGMENT_MIN_ATTEMPTS = 50
+
+
+def segment_p(run, summary):
+    """Per class (in the summary's order): p per attempt in each segment, None where too few attempts."""
+    import numpy as np
+
+    length_m = tomllib.loads(summary["case_toml"])["deck"]["length_mm"] / 1000.0
+    n_seg = summary["segments"]
+    a = run.attempts
+    a = a[(a.time_s >= summary["steady_from_s"]) & (a.outcome != "open")]
+    seg = np.clip((a.y / (length_m / n_seg)).astype(int), 0, n_seg - 1)
+    out = []
+    for c in range(len(summary["classes"])):
+        row = []
+        for k in range(n_seg):
+            m = (a.size_class == c) & (seg == k)
+            n = int(m.sum())
+            row.append(float((a.outcome[m] == "pass").sum()) / n if n >= SEGMENT_MIN_ATTEMPTS else None)
+        out.append(row)
+    return out
+
+
+def run_points(path):
+    import sift
+
+    run = sift.read_run(path)
+    summary = run.json
+    length_m = tomllib.loads(summary["case_toml"])["deck"]["length_mm"] / 1000.0
+    per_segment = segment_p(run, summary)
+    points = []
+    for c, ps in zip(summary["classes"], per_segment):
+        if c["attempts"] < 100 or c["p_per_attempt"] is None:
+            continue
+        by_segment = c.get("attempts_per_m_by_segment")
+        seg_m = length_m / len(by_segment)
+        hazard = 0.0
+        for k, (rate, p) in enumerate(zip(by_segment, ps)):
+            p = c["p_per_attempt"] if p is None else p
+            hazard += (rate or 0.0) * seg_m * (0.5 if k == 0 else 1.0) * -math.log1p(-min(p, 1 - 1e-12))
+        points.append({"design": summary["design"], "diameter_mm": c["diameter_mm"],
+                       "observed_percent": c["percent_passing"], "hazard": hazard})
+    return points
+
+
 def passing(hazard, c):
     return 1.0 - (math.exp(-hazard) if c == 0 else (1.0 + c * hazard) ** (-1.0 / c))
 
@@ -47,10 +99,14 @@ def passing(hazard, c):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("summaries", nargs="+")
+    ap.add_argument("--runs", action="store_true", help="the inputs are run files: p per segment")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
     points = []
     for path in a.summaries:
+        if a.runs:
+            points += run_points(path)
+            continue
         with open(path) as f:
             points += class_points(json.load(f))
     rows = []
