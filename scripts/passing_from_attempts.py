@@ -17,9 +17,10 @@ attempt exactly would still miss, by the one number p standing for a class whose
 and between its particles.
 
 With --runs the inputs are run files, and each segment's hazard takes that segment's own p per attempt
-(passes over closed attempts begun in the steady window there, from the run's attempt table, which the
-summaries do not carry; the class's p where a segment has fewer than 50 attempts): the floor of a model
-that carried p along the deck exactly. A segment's p is already the survivors' there, so the frailty's
+(passes over closed attempts begun in the steady window there, from the run's attempt table; the class's
+p where a segment has fewer than 50 attempts): the floor of a model that carried p along the deck
+exactly. --along takes the same from summaries that carry p_per_attempt_by_segment and
+closed_attempts_by_segment (written since 2026-12-25). A segment's p is already the survivors' there, so the frailty's
 selection is partly in it, and the best c is smaller than with one p.
 """
 import argparse
@@ -31,7 +32,7 @@ import tomllib
 FRAILTIES = [0.0, 0.1, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.7, 1.0]
 
 
-def class_points(summary):
+def class_points(summary, along=False):
     segments = summary["segments"]
     length_m = tomllib.loads(summary["case_toml"])["deck"]["length_mm"] / 1000.0
     points = []
@@ -40,8 +41,14 @@ def class_points(summary):
             continue
         by_segment = c.get("attempts_per_m_by_segment") or [c["attempts_per_m"]] * segments
         seg_m = length_m / len(by_segment)
-        h = -math.log1p(-c["p_per_attempt"])
-        hazard = sum((rate or 0.0) * seg_m * (0.5 if k == 0 else 1.0) for k, rate in enumerate(by_segment)) * h
+        ps = c.get("p_per_attempt_by_segment") if along else None
+        counts = c.get("closed_attempts_by_segment") if along else None
+        ps = [p if n and n >= SEGMENT_MIN_ATTEMPTS else None for p, n in zip(ps, counts)] if ps and counts else None
+        ps = ps or [None] * len(by_segment)
+        hazard = 0.0
+        for k, (rate, p) in enumerate(zip(by_segment, ps)):
+            p = c["p_per_attempt"] if p is None else p
+            hazard += (rate or 0.0) * seg_m * (0.5 if k == 0 else 1.0) * -math.log1p(-min(p, 1 - 1e-12))
         points.append({"design": summary["design"], "diameter_mm": c["diameter_mm"],
                        "observed_percent": c["percent_passing"], "hazard": hazard})
     return points
@@ -100,6 +107,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("summaries", nargs="+")
     ap.add_argument("--runs", action="store_true", help="the inputs are run files: p per segment")
+    ap.add_argument("--along", action="store_true",
+                    help="each segment's p from the summaries' p_per_attempt_by_segment (written since 2026-12-25)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
     points = []
@@ -108,7 +117,7 @@ def main():
             points += run_points(path)
             continue
         with open(path) as f:
-            points += class_points(json.load(f))
+            points += class_points(json.load(f), a.along)
     rows = []
     for c in FRAILTIES:
         err = [100.0 * passing(p["hazard"], c) - p["observed_percent"] for p in points]

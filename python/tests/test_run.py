@@ -121,6 +121,31 @@ def test_bed_is_the_commands_and_consistent(tiny_run):
     assert len(run.json["classes"][0]["attempts_per_m_by_segment"]) == run.json["segments"]
 
 
+def test_p_along_the_deck_is_the_attempt_tables(tiny_run):
+    # p_per_attempt_by_segment: passes over closed attempts begun in each segment in the steady window
+    # (docs/physics.md, "Bed quantities"), recounted here from the run's own attempt table.
+    run = sift.read_run(tiny_run[0])
+    j = run.json
+    n_seg = j["segments"]
+    seg_m = run.case.deck.length_mm * 1e-3 / n_seg
+    a = run.attempts
+    a = a[(a.time_s >= j["steady_from_s"]) & (a.time_s <= j["end_time_s"]) & (a.outcome != "open")]
+    seg = (a.y // seg_m).clip(0, n_seg - 1).astype(int)
+    checked = 0
+    for c, cls in enumerate(j["classes"]):
+        for k in range(n_seg):
+            m = (a.size_class == c) & (seg == k)
+            closed = int(m.sum())
+            assert cls["closed_attempts_by_segment"][k] == closed
+            p = cls["p_per_attempt_by_segment"][k]
+            if closed == 0:
+                assert p is None
+            else:
+                assert p == pytest.approx(float((a.outcome[m] == "pass").sum()) / closed, rel=1e-12)
+                checked += 1
+    assert checked > 0
+
+
 def test_a_summary_has_no_snapshots(summaries):
     run = sift.read_run(summaries[0])
     with pytest.raises(sift.InputError):

@@ -61,8 +61,9 @@ BedProfile BedAccumulator::finish(std::span<const AttemptEvent> attempts,
   // Mass and particle counts entering (fed) and leaving through the deck (undersize) per segment, so that
   // the flow through a position is what was fed upstream of it less what passed upstream of it.
   std::vector<double> fed_mass(ns, 0), passed_mass(ns, 0);
-  std::vector<std::vector<double>> fed_n(classes_, std::vector<double>(ns, 0)), passed_n = fed_n,
-                                                                                tried = fed_n;
+  using PerClassSegment = std::vector<std::vector<double>>;  // [class][segment]
+  const PerClassSegment zeros(classes_, std::vector<double>(ns, 0));
+  PerClassSegment fed_n = zeros, passed_n = zeros, tried = zeros, closed = zeros, passes = zeros;
   auto cls = [&](std::int32_t c) {
     if (c < 0 || static_cast<std::size_t>(c) >= classes_)
       throw InputError("size_class", std::to_string(c), "[0, " + std::to_string(classes_) + ")");
@@ -80,8 +81,16 @@ BedProfile BedAccumulator::finish(std::span<const AttemptEvent> attempts,
     passed_mass[k] += e.mass_kg;
     passed_n[cls(e.size_class)][k] += 1;
   }
-  for (const auto& e : attempts)
-    if (in_window(e.time_s)) tried[cls(e.size_class)][segment(e.y)] += 1;
+  for (const auto& e : attempts) {
+    if (!in_window(e.time_s)) continue;
+    const auto c = cls(e.size_class);
+    const auto k = segment(e.y);
+    tried[c][k] += 1;
+    // An attempt still open at the end has no outcome yet: it counts for the rate, not for p.
+    if (e.outcome == AttemptOutcome::kOpen) continue;
+    closed[c][k] += 1;
+    if (e.outcome == AttemptOutcome::kPass) passes[c][k] += 1;
+  }
 
   BedProfile b;
   b.frames = frames_;
@@ -107,6 +116,11 @@ BedProfile BedAccumulator::finish(std::span<const AttemptEvent> attempts,
       n_in = std::max(n_out, 0.0);
     }
   }
+  b.p_per_attempt.assign(classes_, std::vector<double>(ns, kNaN));
+  for (std::size_t c = 0; c < classes_; ++c)
+    for (std::size_t k = 0; k < ns; ++k)
+      if (closed[c][k] > 0) b.p_per_attempt[c][k] = passes[c][k] / closed[c][k];
+  b.closed_attempts = closed;
   if (frames_ == 0) return b;
   const double area = seg * design_.width;
   b.holdup_kg_m2.resize(ns);

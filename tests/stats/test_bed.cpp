@@ -59,6 +59,11 @@ TEST(Bed, HoldupDepthFlowSpeedAndAttemptsPerSegment) {
     att.push_back({1.5, static_cast<std::uint64_t>(i % 10), 0, 0, 0.2, 0, 0.1, 0.1, 1});
   for (int i = 0; i < 12; ++i)
     att.push_back({1.5, static_cast<std::uint64_t>(i % 10), 0, 0, 0.45, 0, 0.1, 0.1, 2});
+  // Outcomes for p along the deck: in segment 0, 3 passes of 15; in segment 1, 4 passes, 2 still open
+  // (no outcome: they count for the rate, not for p) and 6 failures.
+  for (int i = 0; i < 3; ++i) att[i].outcome = AttemptOutcome::kPass;
+  for (int i = 15; i < 19; ++i) att[i].outcome = AttemptOutcome::kPass;
+  for (int i = 19; i < 21; ++i) att[i].outcome = AttemptOutcome::kOpen;
 
   const BedProfile b = bed.finish(att, out, feed, 0.0, 10.0);
   const double m2 = mat.sphere_mass(2e-3), m4 = mat.sphere_mass(4e-3), area = 0.3 * 0.065;
@@ -75,6 +80,10 @@ TEST(Bed, HoldupDepthFlowSpeedAndAttemptsPerSegment) {
   EXPECT_NEAR(b.attempts_per_m[0][0], 15 / (0.5 * 10 * 0.3), 1e-12);
   EXPECT_NEAR(b.attempts_per_m[0][1], 12 / (0.5 * (10 + 6) * 0.3), 1e-12);
   EXPECT_TRUE(std::isnan(b.attempts_per_m[1][0])) << "nothing of class 1 travelled: undefined, not 0";
+  EXPECT_DOUBLE_EQ(b.p_per_attempt[0][0], 3.0 / 15.0);
+  EXPECT_DOUBLE_EQ(b.p_per_attempt[0][1], 4.0 / 10.0);
+  EXPECT_TRUE(std::isnan(b.p_per_attempt[1][0])) << "no attempt of class 1: undefined, not 0";
+  EXPECT_EQ(b.closed_attempts[0][1], 10.0);
   EXPECT_NEAR(b.mean_depth_m, 4e-3, 1e-12);
   EXPECT_NEAR(b.transport_speed_m_s_mean, (b.mass_flow_kg_s[0] + b.mass_flow_kg_s[1]) / ((2 * m2 + m4) / 0.3),
               1e-12);

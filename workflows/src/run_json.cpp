@@ -114,6 +114,10 @@ nlohmann::json run_json(const core::RunData& r) {
         {"along_deck_fraction", along},
         {"attempts_per_m_by_segment",
          k < r.bed.attempts_per_m.size() ? numbers(r.bed.attempts_per_m[k]) : nlohmann::json::array()},
+        {"p_per_attempt_by_segment",
+         k < r.bed.p_per_attempt.size() ? numbers(r.bed.p_per_attempt[k]) : nlohmann::json::array()},
+        {"closed_attempts_by_segment",
+         k < r.bed.closed_attempts.size() ? numbers(r.bed.closed_attempts[k]) : nlohmann::json::array()},
     });
     // The attempts by kind (docs/physics.md, "Landings and crossings"): landings, landing_passes,
     // p_landing(_ci_low/high), landings_per_m(_ci_low/high), and the same for crossings.
@@ -201,7 +205,12 @@ core::BedProfile bed_from_json(const nlohmann::json& j) {
   b.mean_depth_m = real(e, "mean_depth_mm") * 1e-3;
   b.transport_speed_m_s_mean = real(e, "mean_transport_speed_m_s");
   b.bulk_density_kg_m3 = real(e, "bulk_density_kg_m3");
-  for (const auto& c : j.at("classes")) b.attempts_per_m.push_back(reals(c, "attempts_per_m_by_segment"));
+  for (const auto& c : j.at("classes")) {
+    b.attempts_per_m.push_back(reals(c, "attempts_per_m_by_segment"));
+    // Empty for summaries written before the p along the deck (2026-12-25).
+    b.p_per_attempt.push_back(reals(c, "p_per_attempt_by_segment"));
+    b.closed_attempts.push_back(reals(c, "closed_attempts_by_segment"));
+  }
   return b;
 }
 

@@ -76,6 +76,10 @@ struct BedProfile {
   std::vector<double> transport_speed_m_s;  // mass_flow / holdup per metre of deck: the bed's mean speed
   // attempts per particle per metre travelled in each segment, [class][segment] (NaN: nothing travelled)
   std::vector<std::vector<double>> attempts_per_m;
+  // passes over the closed attempts begun in each segment, [class][segment] (NaN: none closed there): the
+  // p per attempt along the deck, which falls as the bed thins (docs/physics.md, "Bed quantities")
+  std::vector<std::vector<double>> p_per_attempt;
+  std::vector<std::vector<double>> closed_attempts;  // what p_per_attempt is over, [class][segment]
   // Deck-level figures: the mean depth over the segments holding a bed, the holdup-weighted transport speed
   // (sum of mass flows over sum of holdups per metre), and the bulk density holdup / depth.
   double mean_depth_m = std::numeric_limits<double>::quiet_NaN();
