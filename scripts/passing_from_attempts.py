@@ -16,11 +16,11 @@ and 99.5 %) within 3 % points: what a model that predicted every class's attempt
 attempt exactly would still miss, by the one number p standing for a class whose p varies along the deck
 and between its particles.
 
-With --runs the inputs are run files, and each segment's hazard takes that segment's own p per attempt
-(passes over closed attempts begun in the steady window there, from the run's attempt table; the class's
-p where a segment has fewer than 50 attempts): the floor of a model that carried p along the deck
-exactly. --along takes the same from summaries that carry p_per_attempt_by_segment and
-closed_attempts_by_segment (written since 2026-12-25). A segment's p is already the survivors' there, so the frailty's
+With --along each segment's hazard takes that segment's own p per attempt (p_per_attempt_by_segment:
+passes over closed attempts begun in the steady window there; the class's p where a segment has fewer
+than 50 closed attempts, closed_attempts_by_segment): the floor of a model that carried p along the deck
+exactly. Summaries written before 2026-12-25 lack the keys; --runs takes run files instead, whose
+summary this build makes from the attempt table, so older runs get the same. A segment's p is already the survivors' there, so the frailty's
 selection is partly in it, and the best c is smaller than with one p.
 """
 import argparse
@@ -54,49 +54,15 @@ def class_points(summary, along=False):
     return points
 
 
-SEGMENT_MIN_ATTEMPTS = 50
-
-
-def segment_p(run, summary):
-    """Per class (in the summary's order): p per attempt in each segment, None where too few attempts."""
-    import numpy as np
-
-    length_m = tomllib.loads(summary["case_toml"])["deck"]["length_mm"] / 1000.0
-    n_seg = summary["segments"]
-    a = run.attempts
-    a = a[(a.time_s >= summary["steady_from_s"]) & (a.outcome != "open")]
-    seg = np.clip((a.y / (length_m / n_seg)).astype(int), 0, n_seg - 1)
-    out = []
-    for c in range(len(summary["classes"])):
-        row = []
-        for k in range(n_seg):
-            m = (a.size_class == c) & (seg == k)
-            n = int(m.sum())
-            row.append(float((a.outcome[m] == "pass").sum()) / n if n >= SEGMENT_MIN_ATTEMPTS else None)
-        out.append(row)
-    return out
+SEGMENT_MIN_ATTEMPTS = 50  # a segment's own p over fewer closed attempts is too noisy: the class's instead
 
 
 def run_points(path):
+    """A run file's points with p along the deck: its summary as this build makes it (sift.read_run),
+    which carries p_per_attempt_by_segment whatever build wrote the file."""
     import sift
 
-    run = sift.read_run(path)
-    summary = run.json
-    length_m = tomllib.loads(summary["case_toml"])["deck"]["length_mm"] / 1000.0
-    per_segment = segment_p(run, summary)
-    points = []
-    for c, ps in zip(summary["classes"], per_segment):
-        if c["attempts"] < 100 or c["p_per_attempt"] is None:
-            continue
-        by_segment = c.get("attempts_per_m_by_segment")
-        seg_m = length_m / len(by_segment)
-        hazard = 0.0
-        for k, (rate, p) in enumerate(zip(by_segment, ps)):
-            p = c["p_per_attempt"] if p is None else p
-            hazard += (rate or 0.0) * seg_m * (0.5 if k == 0 else 1.0) * -math.log1p(-min(p, 1 - 1e-12))
-        points.append({"design": summary["design"], "diameter_mm": c["diameter_mm"],
-                       "observed_percent": c["percent_passing"], "hazard": hazard})
-    return points
+    return class_points(sift.read_run(path).json, along=True)
 
 
 def passing(hazard, c):
