@@ -6,6 +6,7 @@ add_library(sift_models
   src/lanes.cpp
   src/screen_models.cpp
   src/partition.cpp
+  src/response_surface.cpp
   src/registry.cpp
 )
 target_include_directories(sift_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,6 +4,7 @@
 
 #include "sift/core/errors.hpp"
 #include "sift/process_models/conveyed_screen.hpp"
+#include "sift/process_models/response_surface.hpp"
 #include "sift/process_models/screen_models.hpp"
 
 namespace sift::process_models {
@@ -24,8 +25,9 @@ ModelEntry whiten_white_entry(std::string description) {
   return e;
 }
 
+// A model of passings alone: no p per attempt, no attempt rate (the kinetic models, the response surface).
 template <class Model>
-ModelEntry kinetic_entry(std::string description) {
+ModelEntry passing_entry(std::string description) {
   return {Model::name(), std::move(description), Model::parameters(), &Model::predict, nullptr, nullptr};
 }
 
@@ -110,8 +112,12 @@ std::vector<ModelEntry> model_registry() {
           "shape law per attempt; attempts from the conveyed bed: transport speed "
           "from the stroke and incline, load from the feed rate, attempts per "
           "impact falling with load and size (docs/models.md, operating conditions)"),
-      kinetic_entry<FerraraPreti>("Ferrara-Preti first-order kinetics, crowded and separated bed regimes"),
-      kinetic_entry<SubasingheKelly>("Subasinghe-Kelly: stratification through the bed, then passage"),
+      passing_entry<FerraraPreti>("Ferrara-Preti first-order kinetics, crowded and separated bed regimes"),
+      passing_entry<SubasingheKelly>("Subasinghe-Kelly: stratification through the bed, then passage"),
+      passing_entry<ResponseSurface>(
+          "empirical: cloglog of the passing linear in ln OA, ln size factor, slot "
+          "ratio, d/d_bar and the operating variables (throw number, incline, "
+          "frequency, feed per width, stroke angle), gamma frailty (docs/models.md)"),
   };
 }
 

@@ -45,23 +45,25 @@ const std::vector<core::Case>& study_cases() {
   return cases;
 }
 
-/// The operating-space study's cases (data/cases/operating), six of its sixteen spread over the four
-/// decks: a model of how the screen is run (a bed_friction parameter: shape-conveyed) is identifiable only
-/// from designs run differently, so its round trip adds them.
-const std::vector<core::Case>& operating_cases() {
-  static const std::vector<core::Case> cases = [] {
-    std::vector<core::Case> out;
-    for (const char* n : {"op02_sq5p5", "os01_ay7", "os03_ax7", "os04_sq5p5", "os05_base", "os16_ax7"})
-      out.push_back(core::load_case(std::string(SIFT_SOURCE_DIR) + "/data/cases/operating/" + n + ".toml"));
-    return out;
-  }();
-  return cases;
-}
-
-bool runs_the_screen(const pm::ModelEntry& m) {
-  for (const auto& p : m.parameters)
-    if (p.name == "bed_friction") return true;
-  return false;
+/// The operating-space study's cases (data/cases/operating) a model of how the screen is run needs beside
+/// the aperture-shape series, which is run one way: a model with a bed_friction parameter (shape-conveyed)
+/// is identifiable from six of them spread over the four decks; the response surface, whose eleven terms
+/// that move a whole design's hazard (rate, open area, two slot terms and their throw slopes, five
+/// operating slopes) the shape series spans only three of, from twelve (with the six the fit is not
+/// identifiable: chi2 0 at other parameters). Other models get none.
+std::vector<core::Case> operating_cases(const pm::ModelEntry& m) {
+  std::vector<const char*> names;
+  for (const auto& p : m.parameters) {
+    if (p.name == "bed_friction")
+      names = {"op02_sq5p5", "os01_ay7", "os03_ax7", "os04_sq5p5", "os05_base", "os16_ax7"};
+    if (p.name == "rate_per_ln_throw")
+      names = {"op02_sq5p5", "os01_ay7",   "os03_ax7", "os04_sq5p5", "os05_base",  "os16_ax7",
+               "os06_ax7",   "os07_sq5p5", "os08_ay7", "os10_base",  "os12_sq5p5", "os13_base"};
+  }
+  std::vector<core::Case> out;
+  for (const char* n : names)
+    out.push_back(core::load_case(std::string(SIFT_SOURCE_DIR) + "/data/cases/operating/" + n + ".toml"));
+  return out;
 }
 
 /// Parameters away from the defaults (the solver's start), inside the bounds: a rate 1.95 times its default
@@ -92,7 +94,10 @@ constexpr double kFed = 1e6;  // particles per class behind the counts
 std::string predicted_csv(const pm::ModelEntry& m, const std::vector<double>& theta, bool operating = false) {
   std::vector<core::MeasuredDesign> designs;
   std::vector<core::Case> cases = study_cases();
-  if (operating) cases.insert(cases.end(), operating_cases().begin(), operating_cases().end());
+  if (operating) {
+    const auto more = operating_cases(m);
+    cases.insert(cases.end(), more.begin(), more.end());
+  }
   for (const auto& c : cases)
     designs.push_back(
         core::measured_from_prediction(m.predict(c.design, c.feed, theta, c.run.segments), c.feed, kFed));
@@ -195,7 +200,7 @@ TEST_P(EveryModel, WhatThePredictionReadsSurvivesTheCsv) {
 TEST_P(EveryModel, FitOfTheCsvRecoversTheParameters) {
   const auto model = pm::find_model(GetParam());
   const auto truth = truth_of(model);
-  auto data = read_back(predicted_csv(model, truth, runs_the_screen(model)));
+  auto data = read_back(predicted_csv(model, truth, true));
   // The bed-* models split p into a single-particle law and a bed ratio, which passings alone cannot
   // tell apart: they are fitted with probe results beside them (a separate input, not a CSV column), here
   // noise-free probe points of the truth at every design.

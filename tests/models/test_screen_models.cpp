@@ -159,8 +159,16 @@ TEST(SubasingheKelly, ConjugateRateClosedFormAndLimits) {
   EXPECT_EQ(pm::SubasingheKelly::passed_fraction(5, 0, y), 0.0);
 }
 
+/// feed8 at the study's 2.31 kg/s per metre of the 65 mm deck: the models of how the screen is run take
+/// the feed rate per width (the response surface its logarithm).
+Feed fed8() {
+  auto f = feed8();
+  f.mass_rate_kg_s = 0.15;
+  return f;
+}
+
 TEST(AllModels, PassingsAreConsistent) {
-  const auto feed = feed8();
+  const auto feed = fed8();
   for (const auto& m : pm::model_registry()) {
     ASSERT_EQ(m.defaults().size(), m.parameters.size());
     for (const auto& p : m.parameters) {
@@ -198,7 +206,7 @@ TEST(AllModels, PassingsAreConsistent) {
 }
 
 TEST(AllModels, LongerDeckPassesMore) {
-  const auto feed = feed8();
+  const auto feed = fed8();
   for (const auto& m : pm::model_registry()) {
     ScreenDesign short_deck = base(), long_deck = base();
     short_deck.length = 0.3;

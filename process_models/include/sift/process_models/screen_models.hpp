@@ -44,6 +44,26 @@ void check_model_input(const core::ScreenDesign& design, const core::Feed& feed,
 core::PassingResult assemble_result(const core::ScreenDesign& design, const core::Feed& feed, int segments,
                                     std::span<const double> cumulative);
 
+/// The passings of classes whose survival after travelling y from the feed point is survival(i, y)
+/// (nonincreasing in y), evaluated at the grid's boundaries.
+template <class Survival>
+core::PassingResult passing_from_survival(const core::ScreenDesign& design, const core::Feed& feed,
+                                          int segments, Survival&& survival) {
+  const std::size_t nc = feed.classes.size();
+  const auto grid = deck_grid(design, feed, segments);
+  const std::size_t nb = grid.travelled.size();
+  std::vector<double> cumulative(nc * nb);
+  for (std::size_t i = 0; i < nc; ++i) {
+    double prev = 0.0;
+    for (std::size_t k = 0; k < nb; ++k) {
+      // Survival falls with y analytically; the max keeps rounding from making a segment negative.
+      prev = std::max(prev, 1.0 - survival(i, grid.travelled[k]));
+      cumulative[i * nb + k] = prev;
+    }
+  }
+  return assemble_result(design, feed, segments, cumulative);
+}
+
 /// Whiten & White (1977) structure: P(d, y) = 1 - (1 - p(d))^n(y), with p from a probability law and
 /// n from an attempts law. Parameters: the probability law's, then the attempts law's.
 template <class Probability, class Attempts>
@@ -154,26 +174,17 @@ struct LaneScreen {
   static core::PassingResult predict(const core::ScreenDesign& design, const core::Feed& feed,
                                      std::span<const double> params, int segments) {
     check_model_input(design, feed, segments);
-    const std::size_t nc = feed.classes.size();
-    const auto grid = deck_grid(design, feed, segments);
-    const std::size_t nb = grid.travelled.size();
     const double frailty = kFrailty ? params[kFrailtyIndex] : 0.0;
-    std::vector<double> cumulative(nc * nb);
-    for (std::size_t i = 0; i < nc; ++i) {
-      const double d = feed.classes[i].diameter;
-      const double h = hazard_per_m(design, d, params);
-      const auto lanes = lane_geometry(design, d);
-      double prev = 0.0;
-      for (std::size_t k = 0; k < nb; ++k) {
-        const double y = grid.travelled[k];
-        const double survival = kLanes ? lane_survival(h, lanes, params[kDiffusivity], frailty, y)
-                                       : frailty_survival(h, frailty, y);
-        // Survival falls with y analytically; the max keeps rounding from making a segment negative.
-        prev = std::max(prev, 1.0 - survival);
-        cumulative[i * nb + k] = prev;
-      }
+    std::vector<double> h;
+    std::vector<LaneGeometry> lanes;
+    for (const auto& c : feed.classes) {
+      h.push_back(hazard_per_m(design, c.diameter, params));
+      lanes.push_back(lane_geometry(design, c.diameter));
     }
-    return assemble_result(design, feed, segments, cumulative);
+    return passing_from_survival(design, feed, segments, [&](std::size_t i, double y) {
+      return kLanes ? lane_survival(h[i], lanes[i], params[kDiffusivity], frailty, y)
+                    : frailty_survival(h[i], frailty, y);
+    });
   }
 };
 
