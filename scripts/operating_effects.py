@@ -189,6 +189,10 @@ def compare(paths, fit, sift):
     dem = [run(p) for p in paths]
     model = [run(p, fit, sift) for p in paths]
     quantities = [q for q in QUANTITIES if q[1] in ("d50_over_a", "ep_mm", "fines_apm", "p86")]
+    # A model of passings alone (the kinetic models, the response surface) predicts no attempts or p:
+    # its mechanism columns are left out, and said so.
+    absent = [q for q in quantities if all(math.isnan(m[q[1]]) for m in model)]
+    quantities = [q for q in quantities if q not in absent]
     print(f"Model: {Path(fit).name} ({len(paths)} runs). DEM's effect ± 95 % interval / the model's "
           "(inside: the model's within the DEM's interval).\n")
     print("| change across the range of | " + " | ".join(q[0] for q in quantities) + " |")
@@ -206,6 +210,8 @@ def compare(paths, fit, sift):
         print(f"| {name} {lo:g}–{hi:g} | " + " | ".join(cells) + " |")
     print("| residual sd, DEM / model | " + " | ".join(f"{d[2]:.3g} / {m[2]:.3g}" for d, m in tables) + " |")
     print(f"\n{inside} of {len(RANGES) * len(quantities)} of the model's effects lie inside the DEM's interval.")
+    if absent:
+        print("The model predicts no " + " and no ".join(q[0] for q in absent) + ": left out.")
 
 
 def main(args):
