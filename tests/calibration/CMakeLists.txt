@@ -33,3 +33,5 @@ target_compile_definitions(test_joint_calibration PRIVATE SIFT_SOURCE_DIR="${PRO
 # The same with the 30-set coverage test (minutes): opt-in.
 sift_add_test(test_joint_coverage test_joint_calibration.cpp LIBS sift_calibration sift_io LABELS long)
 target_compile_definitions(test_joint_coverage PRIVATE SIFT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SIFT_JOINT_COVERAGE=1)
+# The response surface's parameter intervals against a known truth over operating designs (~25 s).
+sift_add_test(test_response_surface_coverage test_response_surface_coverage.cpp LIBS sift_calibration LABELS heavy)

@@ -2,6 +2,7 @@
 // Synthetic observations for calibration tests: the reference paper's constant-open-area aperture-shape
 // series, passings drawn from a model with known parameters with binomial (multinomial along the deck)
 // counting noise, as a DEM run or a lab test would give.
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -48,15 +49,51 @@ inline std::vector<core::ScreenDesign> shape_series() {
   return out;
 }
 
-/// Draw observations of `designs` from `model` at `theta`, `fed` particles per class.
+/// A design and the feed it is run with.
+struct Operated {
+  core::ScreenDesign design;
+  core::Feed feed;
+};
+
+/// Four decks (the 3.5 mm square, 3.5 x 7 mm slots along and across the flow, a 5.5 mm square) each run
+/// at `per_deck` operating points drawn uniformly over the operating-space study's box (feed 0.5-3 x
+/// 2.31 kg/s/m, normal throw number 1.1-4, 15-30 Hz, stroke 30-60 deg, incline 5-25 deg), the feed8
+/// classes at that rate: designs run differently, as a model of the operating variables needs.
+inline std::vector<Operated> operating_series(int per_deck, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double deg = 3.14159265358979323846 / 180.0;
+  std::vector<core::ScreenDesign> decks(4);
+  decks[1].aperture_y = 7e-3;
+  decks[2].aperture_x = 7e-3;
+  decks[3].aperture_x = decks[3].aperture_y = 5.5e-3;
+  const char* names[] = {"sq3p5", "ay7", "ax7", "sq5p5"};
+  std::vector<Operated> out;
+  for (std::size_t k = 0; k < decks.size(); ++k)
+    for (int j = 0; j < per_deck; ++j) {
+      Operated o{decks[k], feed8()};
+      auto& s = o.design;
+      s.name = std::string(names[k]) + "-" + std::to_string(j);
+      const double q = 2.31 * (0.5 + 2.5 * u(rng)), throw_number = 1.1 + 2.9 * u(rng);
+      s.frequency_hz = 15 + 15 * u(rng);
+      s.vibration_angle_rad = (30 + 30 * u(rng)) * deg;
+      s.incline_rad = (5 + 20 * u(rng)) * deg;
+      const double w = 2 * 3.14159265358979323846 * s.frequency_hz;
+      s.amplitude = throw_number * 9.81 * std::cos(s.incline_rad) / (w * w * std::sin(s.vibration_angle_rad));
+      o.feed.mass_rate_kg_s = q * s.width;
+      out.push_back(o);
+    }
+  return out;
+}
+
+/// Draw observations of each operated design from `model` at `theta`, `fed` particles per class.
 inline std::vector<calibration::DesignData> synthesize(const process_models::ModelEntry& model,
                                                        const std::vector<double>& theta,
-                                                       const std::vector<core::ScreenDesign>& designs,
-                                                       double fed, int segments, unsigned seed) {
+                                                       const std::vector<Operated>& designs, double fed,
+                                                       int segments, unsigned seed) {
   std::mt19937_64 rng(seed);
   std::vector<calibration::DesignData> out;
-  const auto feed = feed8();
-  for (const auto& s : designs) {
+  for (const auto& [s, feed] : designs) {
     calibration::DesignData dd;
     dd.name = s.name;
     dd.source = "synthetic";
@@ -87,6 +124,16 @@ inline std::vector<calibration::DesignData> synthesize(const process_models::Mod
     out.push_back(std::move(dd));
   }
   return out;
+}
+
+/// The same for designs all run with feed8() (no feed rate: the models of apertures alone).
+inline std::vector<calibration::DesignData> synthesize(const process_models::ModelEntry& model,
+                                                       const std::vector<double>& theta,
+                                                       const std::vector<core::ScreenDesign>& designs,
+                                                       double fed, int segments, unsigned seed) {
+  std::vector<Operated> operated;
+  for (const auto& s : designs) operated.push_back({s, feed8()});
+  return synthesize(model, theta, operated, fed, segments, seed);
 }
 
 }  // namespace sift::testing
