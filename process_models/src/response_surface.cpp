@@ -46,12 +46,13 @@ enum Index : std::size_t {
 OperatingDeviation operating_deviation(const core::ScreenDesign& design, const core::Feed& feed) {
   const double throw_number = normal_throw_number(design);
   if (!(throw_number > 0.0) || !std::isfinite(throw_number))
-    throw core::InputError("vibration of " + design.name, std::to_string(throw_number),
-                           "a normal throw number A omega^2 sin(beta) / (g cos(alpha)) > 0 (response-surface "
-                           "takes its logarithm)");
+    throw core::InputError("normal throw number of " + design.name +
+                               " (vibration.amplitude_mm, frequency_hz, angle_deg; deck.incline_deg)",
+                           std::to_string(throw_number),
+                           "A omega^2 sin(beta) / (g cos(alpha)) > 0 (response-surface takes its logarithm)");
   const double q = feed.mass_rate_kg_s / design.width;
   if (!(q > 0.0) || !std::isfinite(q))
-    throw core::InputError("feed.rate_kg_s / deck.width of " + design.name, std::to_string(q),
+    throw core::InputError("feed.rate_kg_s / deck.width_mm of " + design.name, std::to_string(q),
                            "a feed rate per width > 0 kg/s/m (response-surface takes its logarithm)");
   return {std::log(throw_number / kReferenceThrow),
           std::tan(design.incline_rad) - std::tan(core::units::from_deg(kReferenceInclineDeg)),
