@@ -12,6 +12,8 @@
 namespace sift::process_models {
 namespace {
 
+using P = ResponseSurface::Parameter;
+
 // The reference screen the variables are measured from: the middle of the operating-space study's box
 // (docs/study-operating-space.md), so that k_0, o and b read as the surface's values and slopes there.
 constexpr double kReferenceThrow = 2.0;
@@ -19,27 +21,6 @@ constexpr double kReferenceFrequencyHz = 20.0;
 constexpr double kReferenceFeedKgSM = 2.31;  // the aperture-shape study's feed per metre of width
 constexpr double kReferenceInclineDeg = 15.0;
 constexpr double kReferenceStrokeDeg = 45.0;
-
-enum Index : std::size_t {
-  kRate,
-  kOpenArea,
-  kExponent,
-  kExponentThrow,
-  kExponentIncline,
-  kExponentFeed,
-  kAlong,
-  kAlongThrow,
-  kAcross,
-  kAcrossThrow,
-  kSize,
-  kSizeFeed,
-  kThrow,
-  kIncline,
-  kFrequency,
-  kFeed,
-  kStroke,
-  kFrailty,
-};
 
 }  // namespace
 
@@ -107,17 +88,18 @@ std::vector<double> ResponseSurface::hazard_per_m(const core::ScreenDesign& desi
   mean_d /= mass;
   const double ax = design.aperture_x, ay = design.aperture_y;
   const double ln_r = std::abs(std::log(ay / ax));
-  const double orientation = ay > ax   ? (p[kAlong] + p[kAlongThrow] * x.log_throw) * ln_r
-                             : ax > ay ? (p[kAcross] + p[kAcrossThrow] * x.log_throw) * ln_r
+  const double orientation = ay > ax   ? (p[P::kAlong] + p[P::kAlongThrow] * x.log_throw) * ln_r
+                             : ax > ay ? (p[P::kAcross] + p[P::kAcrossThrow] * x.log_throw) * ln_r
                                        : 0.0;
-  const double k = std::max(0.0, p[kExponent] + p[kExponentThrow] * x.log_throw +
-                                     p[kExponentIncline] * x.tan_incline + p[kExponentFeed] * x.log_feed);
-  const double size = p[kSize] + p[kSizeFeed] * x.log_feed;
-  const double operation = p[kThrow] * x.log_throw + p[kIncline] * x.tan_incline +
-                           p[kFrequency] * x.log_frequency + p[kFeed] * x.log_feed +
-                           p[kStroke] * x.stroke_rad;
+  const double k =
+      std::max(0.0, p[P::kExponent] + p[P::kExponentThrow] * x.log_throw +
+                        p[P::kExponentIncline] * x.tan_incline + p[P::kExponentFeed] * x.log_feed);
+  const double size = p[P::kSize] + p[P::kSizeFeed] * x.log_feed;
+  const double operation = p[P::kThrow] * x.log_throw + p[P::kIncline] * x.tan_incline +
+                           p[P::kFrequency] * x.log_frequency + p[P::kFeed] * x.log_feed +
+                           p[P::kStroke] * x.stroke_rad;
   const double base =
-      std::log(p[kRate]) + p[kOpenArea] * std::log(design.open_area()) + orientation + operation;
+      std::log(p[P::kRate]) + p[P::kOpenArea] * std::log(design.open_area()) + orientation + operation;
   std::vector<double> h;
   h.reserve(feed.classes.size());
   for (const auto& c : feed.classes) {
@@ -135,7 +117,7 @@ core::PassingResult ResponseSurface::predict(const core::ScreenDesign& design, c
                                              std::span<const double> params, int segments) {
   check_model_input(design, feed, segments);
   const auto h = hazard_per_m(design, feed, params);
-  const double frailty = params[kFrailty];
+  const double frailty = params[P::kFrailty];
   return passing_from_survival(design, feed, segments,
                                [&](std::size_t i, double y) { return frailty_survival(h[i], frailty, y); });
 }

@@ -44,48 +44,29 @@ core::Feed feed(const core::ScreenDesign& s, double kg_per_s_per_m = 2.31) {
   return f;
 }
 
-enum : std::size_t {
-  kRate,
-  kOpenArea,
-  kExponent,
-  kExponentThrow,
-  kExponentIncline,
-  kExponentFeed,
-  kAlong,
-  kAlongThrow,
-  kAcross,
-  kAcrossThrow,
-  kSize,
-  kSizeFeed,
-  kThrow,
-  kIncline,
-  kFrequency,
-  kFeed,
-  kStroke,
-  kFrailty,
-};
+using P = ResponseSurface::Parameter;
 
 /// Parameters with every slope set, so that a term left out of the formula shows.
 std::vector<double> theta() {
   std::vector<double> p(ResponseSurface::kParameterCount);
-  p[kRate] = 400;
-  p[kOpenArea] = 1.3;
-  p[kExponent] = 1.6;
-  p[kExponentThrow] = 0.4;
-  p[kExponentIncline] = -1.5;
-  p[kExponentFeed] = 0.3;
-  p[kAlong] = 0.5;
-  p[kAlongThrow] = -0.2;
-  p[kAcross] = -0.7;
-  p[kAcrossThrow] = 0.3;
-  p[kSize] = -0.8;
-  p[kSizeFeed] = -0.4;
-  p[kThrow] = 0.6;
-  p[kIncline] = -2.0;
-  p[kFrequency] = 0.5;
-  p[kFeed] = -0.45;
-  p[kStroke] = 0.7;
-  p[kFrailty] = 0;
+  p[P::kRate] = 400;
+  p[P::kOpenArea] = 1.3;
+  p[P::kExponent] = 1.6;
+  p[P::kExponentThrow] = 0.4;
+  p[P::kExponentIncline] = -1.5;
+  p[P::kExponentFeed] = 0.3;
+  p[P::kAlong] = 0.5;
+  p[P::kAlongThrow] = -0.2;
+  p[P::kAcross] = -0.7;
+  p[P::kAcrossThrow] = 0.3;
+  p[P::kSize] = -0.8;
+  p[P::kSizeFeed] = -0.4;
+  p[P::kThrow] = 0.6;
+  p[P::kIncline] = -2.0;
+  p[P::kFrequency] = 0.5;
+  p[P::kFeed] = -0.45;
+  p[P::kStroke] = 0.7;
+  p[P::kFrailty] = 0;
   return p;
 }
 
@@ -122,8 +103,8 @@ TEST(ResponseSurface, AtTheReferenceItIsTheWhitenWhiteClosedForm) {
       continue;
     }
     const double size_factor = (1 - d / s.aperture_x) * (1 - d / s.aperture_y);
-    const double h = p[kRate] * std::pow(s.open_area(), p[kOpenArea]) * std::pow(size_factor, p[kExponent]) *
-                     std::exp(p[kSize] * (d / d_bar - 1));
+    const double h = p[P::kRate] * std::pow(s.open_area(), p[P::kOpenArea]) *
+                     std::pow(size_factor, p[P::kExponent]) * std::exp(p[P::kSize] * (d / d_bar - 1));
     // The feed point is the zone's centre, 25 mm: 575 mm of travel to the discharge end; the first 50 mm
     // segment holds 25 mm of it.
     EXPECT_NEAR(r.classes[i].fraction_passing, 1 - std::exp(-h * 0.575), 1e-12) << i;
@@ -136,12 +117,12 @@ TEST(ResponseSurface, FrailtyIsTheGammaMixture) {
   const auto f = feed(s);
   auto p = theta();
   const auto h = ResponseSurface::hazard_per_m(s, f, p);
-  p[kFrailty] = 0.35;
+  p[P::kFrailty] = 0.35;
   const auto r = ResponseSurface::predict(s, f, p, 12);
   for (std::size_t i = 0; i < 5; ++i)
     EXPECT_NEAR(r.classes[i].fraction_passing, 1 - std::pow(1 + 0.35 * h[i] * 0.575, -1 / 0.35), 1e-12) << i;
   // and the frailty lowers the passing of every class that passes at all (Jensen: E e^(-Zh y) > e^(-h y))
-  p[kFrailty] = 0;
+  p[P::kFrailty] = 0;
   const auto r0 = ResponseSurface::predict(s, f, p, 12);
   for (std::size_t i = 0; i < 5; ++i)
     EXPECT_LT(r.classes[i].fraction_passing, r0.classes[i].fraction_passing);
@@ -163,7 +144,8 @@ TEST(ResponseSurface, EachOperatingVariableMovesTheHazardByItsSlope) {
     for (std::size_t i = 0; i < 5; ++i) {
       const double x = f_ref.classes[i].diameter / d_bar - 1;
       EXPECT_NEAR(h[i] - h0[i],
-                  (p[kFeed] + p[kExponentFeed] * ln_f(ref, i) + p[kSizeFeed] * x) * std::log(2.0), 1e-12)
+                  (p[P::kFeed] + p[P::kExponentFeed] * ln_f(ref, i) + p[P::kSizeFeed] * x) * std::log(2.0),
+                  1e-12)
           << i;
     }
   }
@@ -173,7 +155,8 @@ TEST(ResponseSurface, EachOperatingVariableMovesTheHazardByItsSlope) {
     s.amplitude *= 2;
     const auto h = log_hazard(s, feed(s), p);
     for (std::size_t i = 0; i < 5; ++i)
-      EXPECT_NEAR(h[i] - h0[i], (p[kThrow] + p[kExponentThrow] * ln_f(ref, i)) * std::log(2.0), 1e-12) << i;
+      EXPECT_NEAR(h[i] - h0[i], (p[P::kThrow] + p[P::kExponentThrow] * ln_f(ref, i)) * std::log(2.0), 1e-12)
+          << i;
   }
   // 30 Hz at the same throw number (the amplitude scaled by (20/30)^2): only the frequency's own slope.
   {
@@ -181,7 +164,8 @@ TEST(ResponseSurface, EachOperatingVariableMovesTheHazardByItsSlope) {
     s.frequency_hz = 30;
     s.amplitude *= 4.0 / 9.0;
     const auto h = log_hazard(s, feed(s), p);
-    for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(h[i] - h0[i], p[kFrequency] * std::log(1.5), 1e-12) << i;
+    for (std::size_t i = 0; i < 5; ++i)
+      EXPECT_NEAR(h[i] - h0[i], p[P::kFrequency] * std::log(1.5), 1e-12) << i;
   }
   // 60 deg stroke at the same throw number: the stroke's slope per radian.
   {
@@ -189,7 +173,7 @@ TEST(ResponseSurface, EachOperatingVariableMovesTheHazardByItsSlope) {
     s.vibration_angle_rad = from_deg(60);
     s.amplitude *= std::sin(from_deg(45)) / std::sin(from_deg(60));
     const auto h = log_hazard(s, feed(s), p);
-    for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(h[i] - h0[i], p[kStroke] * from_deg(15), 1e-12) << i;
+    for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(h[i] - h0[i], p[P::kStroke] * from_deg(15), 1e-12) << i;
   }
   // 25 deg at the same throw number (A scaled by cos 25 / cos 15): the incline's slope on ln h and on k.
   {
@@ -199,7 +183,7 @@ TEST(ResponseSurface, EachOperatingVariableMovesTheHazardByItsSlope) {
     const double x = std::tan(from_deg(25)) - std::tan(from_deg(15));
     const auto h = log_hazard(s, feed(s), p);
     for (std::size_t i = 0; i < 5; ++i)
-      EXPECT_NEAR(h[i] - h0[i], (p[kIncline] + p[kExponentIncline] * ln_f(ref, i)) * x, 1e-12) << i;
+      EXPECT_NEAR(h[i] - h0[i], (p[P::kIncline] + p[P::kExponentIncline] * ln_f(ref, i)) * x, 1e-12) << i;
   }
 }
 
@@ -219,8 +203,8 @@ TEST(ResponseSurface, SlotsAlongAndAcrossTheFlowHaveTheirOwnTerms) {
     c.amplitude *= throw_factor;
     const auto ha = log_hazard(a, feed(a), p), hc = log_hazard(c, feed(c), p);
     const double x_g = std::log(throw_factor);
-    const double o_along = (p[kAlong] + p[kAlongThrow] * x_g) * std::log(r);
-    const double o_across = (p[kAcross] + p[kAcrossThrow] * x_g) * std::log(r);
+    const double o_along = (p[P::kAlong] + p[P::kAlongThrow] * x_g) * std::log(r);
+    const double o_across = (p[P::kAcross] + p[P::kAcrossThrow] * x_g) * std::log(r);
     for (std::size_t i = 0; i < 5; ++i) EXPECT_NEAR(ha[i] - hc[i], o_along - o_across, 1e-12) << i;
   }
 }
@@ -232,8 +216,8 @@ TEST(ResponseSurface, TheExponentDoesNotGoNegative) {
   s.incline_rad = from_deg(30);
   s.amplitude *= std::cos(from_deg(30)) / std::cos(from_deg(15));
   auto p = theta();
-  p[kExponentIncline] = -10;  // k = 1.6 - 10 (tan 30 - tan 15) = -2.5
-  p[kSize] = p[kSizeFeed] = 0;
+  p[P::kExponentIncline] = -10;  // k = 1.6 - 10 (tan 30 - tan 15) = -2.5
+  p[P::kSize] = p[P::kSizeFeed] = 0;
   const auto h = ResponseSurface::hazard_per_m(s, feed(s), p);
   for (std::size_t i = 1; i < 5; ++i) EXPECT_NEAR(h[i], h[0], 1e-12 * h[0]) << i;
 }
@@ -262,7 +246,7 @@ TEST(ResponseSurface, AScreenThatDoesNotVibrateOrHasNoFeedIsRefused) {
 TEST(ResponseSurface, RegisteredWithItsParameters) {
   const auto m = find_model("response-surface");
   ASSERT_EQ(m.parameters.size(), ResponseSurface::kParameterCount);
-  EXPECT_EQ(m.parameters[kFrailty].name, "frailty");
+  EXPECT_EQ(m.parameters[P::kFrailty].name, "frailty");
   EXPECT_EQ(m.probability, nullptr);  // passings only: no p per attempt to compare with the DEM's
   const auto s = reference();
   const auto f = feed(s);

@@ -44,7 +44,28 @@ struct OperatingDeviation {
 OperatingDeviation operating_deviation(const core::ScreenDesign& design, const core::Feed& feed);
 
 struct ResponseSurface {
-  static constexpr std::size_t kParameterCount = 18;
+  /// The parameters' positions in a parameter vector (`sift fit --list-models` gives their names).
+  enum Parameter : std::size_t {
+    kRate,
+    kOpenArea,
+    kExponent,
+    kExponentThrow,
+    kExponentIncline,
+    kExponentFeed,
+    kAlong,
+    kAlongThrow,
+    kAcross,
+    kAcrossThrow,
+    kSize,
+    kSizeFeed,
+    kThrow,
+    kIncline,
+    kFrequency,
+    kFeed,
+    kStroke,
+    kFrailty,
+    kParameterCount,
+  };
   static std::string name() { return "response-surface"; }
   static std::vector<ParameterDescriptor> parameters();
   /// h_i, per metre of deck travelled (1/m), for every feed class.
