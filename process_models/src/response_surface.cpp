@@ -53,8 +53,8 @@ std::vector<ParameterDescriptor> ResponseSurface::parameters() {
       {"exponent", "-", 0.0, 4.0, 1.0,
        "k_0: power of the size factor (1 - d/a_x)(1 - d/a_y) at the reference", false},
       {"exponent_per_ln_throw", "-", -3.0, 3.0, 0.0, "k_G: change of k per unit ln(Gamma_n / 2)", false},
-      {"exponent_per_tan_incline", "-", -8.0, 8.0, 0.0, "k_a: change of k per unit tan(alpha) - tan 15 deg",
-       false},
+      {"exponent_per_tan_incline", "-", -8.0, 8.0, 0.0,
+       "k_alpha: change of k per unit tan(alpha) - tan 15 deg", false},
       {"exponent_per_ln_feed", "-", -3.0, 3.0, 0.0, "k_q: change of k per unit ln(q / 2.31 kg/s/m)", false},
       {"along_slot", "-", -3.0, 3.0, 0.0, "o_along: ln h per unit ln(a_y / a_x) of a slot along the flow",
        false},
@@ -67,11 +67,12 @@ std::vector<ParameterDescriptor> ResponseSurface::parameters() {
       {"size_exclusion_per_ln_feed", "-", -6.0, 6.0, 0.0, "g_q: change of g per unit ln(q / 2.31 kg/s/m)",
        false},
       {"rate_per_ln_throw", "-", -6.0, 6.0, 0.0, "b_G: ln h per unit ln(Gamma_n / 2)", false},
-      {"rate_per_tan_incline", "-", -15.0, 15.0, 0.0, "b_a: ln h per unit tan(alpha) - tan 15 deg", false},
-      {"rate_per_ln_frequency", "-", -6.0, 6.0, 0.0, "b_w: ln h per unit ln(f / 20 Hz)", false},
-      {"rate_per_ln_feed", "-", -6.0, 6.0, 0.0, "b_q: ln h per unit ln(q / 2.31 kg/s/m)", false},
-      {"rate_per_stroke_angle", "1/rad", -6.0, 6.0, 0.0, "b_b: ln h per radian of stroke angle beyond 45 deg",
+      {"rate_per_tan_incline", "-", -15.0, 15.0, 0.0, "b_alpha: ln h per unit tan(alpha) - tan 15 deg",
        false},
+      {"rate_per_ln_frequency", "-", -6.0, 6.0, 0.0, "b_f: ln h per unit ln(f / 20 Hz)", false},
+      {"rate_per_ln_feed", "-", -6.0, 6.0, 0.0, "b_q: ln h per unit ln(q / 2.31 kg/s/m)", false},
+      {"rate_per_stroke_angle", "1/rad", -6.0, 6.0, 0.0,
+       "b_beta: ln h per radian of stroke angle beyond 45 deg", false},
       {"frailty", "-", 0.0, 3.0, 0.2, "c: variance of each particle's factor on its hazard (gamma, mean 1)",
        false},
   };
@@ -103,11 +104,11 @@ std::vector<double> ResponseSurface::hazard_per_m(const core::ScreenDesign& desi
   std::vector<double> h;
   h.reserve(feed.classes.size());
   for (const auto& c : feed.classes) {
-    const double f = (1.0 - c.diameter / ax) * (1.0 - c.diameter / ay);
     if (!(c.diameter < std::min(ax, ay))) {
       h.push_back(0.0);  // no hole lets it through
       continue;
     }
+    const double f = (1.0 - c.diameter / ax) * (1.0 - c.diameter / ay);
     h.push_back(std::exp(base + k * std::log(f) + size * (c.diameter / mean_d - 1.0)));
   }
   return h;

@@ -8,15 +8,15 @@
 // Class i (diameter d_i) of a deck with apertures a_x x a_y and open area OA has a hazard per metre of
 // deck travelled
 //   ln h_i = ln n_0 + e ln OA + k_i ln f_i + o ln r + (g + g_q x_q)(d_i / d_bar - 1) + b . x,
-//   f_i = (1 - d_i / a_x)(1 - d_i / a_y),  k_i = k_0 + k_G x_G + k_a x_a + k_q x_q  (>= 0),
+//   f_i = (1 - d_i / a_x)(1 - d_i / a_y),  k_i = k_0 + k_G x_G + k_alpha x_alpha + k_q x_q  (>= 0),
 //   o = o_along + o_along,G x_G on slots along the flow (a_y > a_x), o_across + o_across,G x_G on slots
 //   across it, r = max(a_x, a_y) / min(a_x, a_y),
 // with the operating variables taken from a reference screen (the middle of the operating-space study):
-//   x_G = ln(Gamma_n / 2)          Gamma_n = A omega^2 sin(beta) / (g cos(alpha)), the normal throw number
-//   x_a = tan(alpha) - tan(15 deg)  incline
-//   x_w = ln(frequency / 20 Hz)
-//   x_q = ln(q / 2.31 kg/s/m)      feed rate per metre of width
-//   x_b = beta - 45 deg (rad)      stroke angle to the deck
+//   x_G = ln(Gamma_n / 2), Gamma_n = A omega^2 sin(beta) / (g cos(alpha)) the normal throw number,
+//   x_alpha = tan(alpha) - tan(15 deg) the incline,
+//   x_f = ln(frequency / 20 Hz) the frequency at a fixed throw number,
+//   x_q = ln(q / 2.31 kg/s/m) the feed rate per metre of width,
+//   x_beta = beta - 45 deg (rad) the stroke angle to the deck,
 // and d_bar the feed's mass-weighted mean diameter (the coarse ride on the bed's mean: Standish 1985).
 // A class passes 1 - (1 + c h_i y)^(-1/c) after travelling y (c = 0: 1 - e^(-h_i y)); a class with
 // f_i = 0 passes nothing.
@@ -34,10 +34,10 @@ namespace sift::process_models {
 /// The operating variables of the response surface, each measured from its reference (see above).
 struct OperatingDeviation {
   double log_throw = 0;      // x_G
-  double tan_incline = 0;    // x_a
-  double log_frequency = 0;  // x_w
+  double tan_incline = 0;    // x_alpha
+  double log_frequency = 0;  // x_f
   double log_feed = 0;       // x_q
-  double stroke_rad = 0;     // x_b
+  double stroke_rad = 0;     // x_beta
 };
 /// Throws core::InputError naming the field for a deck that does not vibrate (Gamma_n <= 0) or a feed
 /// rate or width that is not positive: the surface's variables are logarithms of them.
